@@ -1,0 +1,251 @@
+"""Case files: TOML in, validated dataclasses out.
+
+A case file has three tables::
+
+    [case]                 # which pipeline, a name and a one-line description
+    name = "basic_assembly"
+    pipeline = "kinematics"
+    description = "..."
+
+    [params]               # validated into the pipeline's ``Params`` dataclass
+    a = 0.04               # SI units
+    gamma_deg = 60.0       # angles only ever appear with a ``_deg`` suffix
+
+    [sweep]                # optional: grids over any parameter (see origami_core.sweeps)
+    eta_deg = [30, 60, 90]
+
+Parameter dataclasses declare their fields with :func:`param`, which stores the
+unit, the allowed range and whether the case key carries ``_deg``.  Inside the
+code every angle is in radians.  Every validation failure raises
+:class:`CaseError` (a ``ValueError``) whose message names the key, the value and
+the allowed range, so the CLI can print it as one line.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+import types
+import typing
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = ["CaseError", "Case", "param", "parse_params", "load_case", "case_keys", "check_range"]
+
+
+class CaseError(ValueError):
+    """A case file or parameter is invalid; the message is one line for the user."""
+
+
+def check_range(
+    name: str,
+    value: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> None:
+    """Raise :class:`CaseError` unless every element of ``value`` lies in the range.
+
+    ``value`` may be a scalar or an array; NaN is always rejected.
+
+    >>> check_range("a", 0.04, 0.0, lo_open=True, unit="m")
+    >>> check_range("a", -1.0, 0.0, lo_open=True, unit="m")
+    Traceback (most recent call last):
+    ...
+    origami_core.cases.CaseError: a = -1.0 m is outside the allowed range (0, inf) m
+    """
+    import numpy as np
+
+    arr = np.asarray(value, dtype=float)
+    bad = np.isnan(arr)
+    if lo is not None:
+        bad |= (arr <= lo) if lo_open else (arr < lo)
+    if hi is not None:
+        bad |= (arr >= hi) if hi_open else (arr > hi)
+    if np.any(bad):
+        shown = arr[bad].flat[0] if arr.ndim else float(arr)
+        left = "(" if lo_open or lo is None else "["
+        right = ")" if hi_open or hi is None else "]"
+        lo_s = "-inf" if lo is None else f"{lo:g}"
+        hi_s = "inf" if hi is None else f"{hi:g}"
+        u = f" {unit}" if unit else ""
+        raise CaseError(
+            f"{name} = {shown:g}{u} is outside the allowed range {left}{lo_s}, {hi_s}{right}{u}"
+        )
+
+
+def param(
+    default: Any = dataclasses.MISSING,
+    doc: str = "",
+    *,
+    unit: str = "",
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    angle: bool = False,
+    choices: tuple | None = None,
+) -> Any:
+    """A dataclass field with a unit, an allowed range and a docstring.
+
+    ``angle=True`` marks a field stored in radians whose case key is
+    ``<name>_deg`` in degrees; ``lo``/``hi`` of an angle are given in degrees.
+    Sequences as defaults are stored as tuples (dataclasses forbid mutable defaults).
+    """
+    meta = dict(doc=doc, unit=unit, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
+                angle=angle, choices=choices)
+    if isinstance(default, list):
+        default = tuple(default)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def case_keys(cls: type) -> dict[str, dataclasses.Field]:
+    """Map each accepted case-file key of a params dataclass to its field."""
+    keys = {}
+    for f in dataclasses.fields(cls):
+        key = f"{f.name}_deg" if f.metadata.get("angle") else f.name
+        keys[key] = f
+    return keys
+
+
+def _unknown_key(key: str, allowed: typing.Iterable[str], where: str) -> CaseError:
+    allowed = sorted(allowed)
+    close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+    hint = f"; did you mean '{close[0]}'?" if close else f"; allowed keys: {', '.join(allowed)}"
+    return CaseError(f"unknown key '{key}' in [{where}]{hint}")
+
+
+def _coerce(key: str, value: Any, tp: Any) -> Any:
+    """Check ``value`` against the annotation ``tp`` (bool, int, float, str, tuples, unions)."""
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        errors = []
+        for arg in typing.get_args(tp):
+            if arg is type(None):
+                if value is None:
+                    return None
+                continue
+            try:
+                return _coerce(key, value, arg)
+            except CaseError as exc:
+                errors.append(exc)
+        raise errors[0] if errors else CaseError(f"{key}: cannot be None")
+    if origin in (tuple, list):
+        if not isinstance(value, list | tuple):
+            raise CaseError(f"{key} must be a list, got {type(value).__name__} {value!r}")
+        args = typing.get_args(tp)
+        inner = args[0] if args else Any
+        return tuple(_coerce(f"{key}[{i}]", v, inner) for i, v in enumerate(value))
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise CaseError(f"{key} must be a number, got {type(value).__name__} {value!r}")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                return int(value)
+            raise CaseError(f"{key} must be an integer, got {type(value).__name__} {value!r}")
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise CaseError(f"{key} must be true or false, got {value!r}")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise CaseError(f"{key} must be a string, got {type(value).__name__} {value!r}")
+        return value
+    return value
+
+
+def parse_params(cls: type, mapping: dict[str, Any] | None, where: str = "params") -> Any:
+    """Validate a mapping from a case file into an instance of the dataclass ``cls``.
+
+    Unknown keys, wrong types and out-of-range values raise :class:`CaseError`
+    naming the key.  ``_deg`` keys are converted to radians.
+    """
+    mapping = dict(mapping or {})
+    keys = case_keys(cls)
+    hints = typing.get_type_hints(cls)
+    kwargs: dict[str, Any] = {}
+    for key, value in mapping.items():
+        if key not in keys:
+            raise _unknown_key(key, keys, where)
+        f = keys[key]
+        meta = f.metadata
+        value = _coerce(f"[{where}] {key}", value, hints[f.name])
+        if meta.get("choices") is not None and value not in meta["choices"]:
+            raise CaseError(
+                f"[{where}] {key} = {value!r} is not one of {', '.join(map(repr, meta['choices']))}"
+            )
+        numeric = value if isinstance(value, tuple) else (value,)
+        nums = [v for v in numeric if isinstance(v, int | float) and not isinstance(v, bool)]
+        if nums and (meta.get("lo") is not None or meta.get("hi") is not None):
+            unit = "deg" if meta.get("angle") else meta.get("unit", "")
+            check_range(f"[{where}] {key}", nums, meta.get("lo"), meta.get("hi"),
+                        lo_open=meta.get("lo_open", False), hi_open=meta.get("hi_open", False),
+                        unit=unit)
+        if meta.get("angle"):
+            value = (tuple(math.radians(v) for v in value) if isinstance(value, tuple)
+                     else math.radians(value))
+        kwargs[f.name] = value
+    missing = [k for k, f in keys.items()
+               if f.name not in kwargs and f.default is dataclasses.MISSING
+               and f.default_factory is dataclasses.MISSING]
+    if missing:
+        raise CaseError(f"[{where}] is missing required key(s): {', '.join(missing)}")
+    try:
+        return cls(**kwargs)
+    except ValueError as exc:  # cross-field checks in __post_init__
+        raise CaseError(f"[{where}] {exc}") from exc
+
+
+@dataclass(frozen=True)
+class Case:
+    """A loaded case file (parameters still raw: the pipeline's ``Params`` validates them)."""
+
+    name: str
+    pipeline: str
+    description: str
+    params: dict[str, Any]
+    sweep: dict[str, Any]
+    path: Path | None = None
+
+
+_CASE_KEYS = {"name", "pipeline", "description"}
+
+
+def load_case(path: str | Path) -> Case:
+    """Read a TOML case file; raises :class:`CaseError` with one line on any problem."""
+    path = Path(path)
+    if not path.is_file():
+        raise CaseError(f"case file '{path}' does not exist")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: not valid TOML: {exc}") from exc
+    for table in data:
+        if table not in {"case", "params", "sweep"}:
+            raise _unknown_key(table, ["case", "params", "sweep"], path.name)
+    head = data.get("case")
+    if not isinstance(head, dict) or "pipeline" not in head:
+        raise CaseError(f"{path}: needs a [case] table with a 'pipeline' key")
+    for key in head:
+        if key not in _CASE_KEYS:
+            raise _unknown_key(key, _CASE_KEYS, "case")
+    for key in _CASE_KEYS:
+        if key in head and not isinstance(head[key], str):
+            raise CaseError(f"[case] {key} must be a string, got {head[key]!r}")
+    return Case(
+        name=head.get("name", path.stem),
+        pipeline=head["pipeline"],
+        description=head.get("description", ""),
+        params=dict(data.get("params", {})),
+        sweep=dict(data.get("sweep", {})),
+        path=path,
+    )

@@ -1,0 +1,279 @@
+"""Rigid-folding kinematics of a spaced Miura stack (Tu & Filipov, Sec. 3.1 and 4.1).
+
+All functions broadcast over numpy arrays of ``theta`` (and of ``eta`` and ``d``
+where they take them explicitly), return radians, and never return NaN.
+
+Conventions, checked against an independent 3-D closure in the tests:
+
+* the paper's constants (Eq. Constants) simplify to ``c3 = a cos(eta)`` and
+  ``c6 = b cos(gamma - eta)``;
+* the offset of the upper sheet is ``R (0, d cos(beta), -d sin(beta))`` with the
+  paper's rotation matrix R (its third column is the *downward* panel normal);
+  read literally with ``+d sin(beta)`` the text gives ``pi - beta``, a link
+  through the panel;
+* the general solution (Eq. GeneralSolution) is printed with a plain arctan; we
+  use the atan2 branch that lands in [0, pi], so beta > pi/2 for eta > pi/2;
+* as theta -> pi/2 the compatibility equation gives beta -> 0 (eta < pi/2) or
+  beta -> pi (eta > pi/2), not pi/2 as the text of Sec. 4.1 says.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .cases import check_range
+from .geometry import Link, MiuraCell, check_theta
+
+__all__ = [
+    "compat_constants",
+    "sway_angle",
+    "top_offset",
+    "contact_margin",
+    "SwayBranches",
+    "sway_branches",
+    "LinkClass",
+    "classify",
+    "classify_link",
+    "locking_angle",
+    "is_double_branch",
+    "locking_angle_grid",
+]
+
+Array = NDArray[np.float64]
+_SNAP = 1e-12  # angles this close to 0, pi/2, pi are treated as exactly singular
+
+
+def _cos_eta(eta: Array) -> Array:
+    """cos(eta), exactly 0 at eta = pi/2 (float pi/2 gives 6e-17, which would pick a branch)."""
+    return np.where(np.abs(eta - np.pi / 2) < _SNAP, 0.0, np.cos(eta))
+
+
+def compat_constants(cell: MiuraCell, eta: ArrayLike, theta: ArrayLike) -> tuple[Array, ...]:
+    """The paper's c1..c6 (Eq. Constants) broadcast over ``eta`` and ``theta``."""
+    g = cell.geometry(theta)
+    eta = np.asarray(eta, dtype=float)
+    c1 = g.L
+    c2 = cell.a * np.sin(g.psi)  # = H
+    c3 = np.sqrt(g.L**2 + c2**2) * _cos_eta(eta)  # = a cos(eta)
+    c4 = -g.S
+    c5 = cell.b * np.cos(g.xi)  # = V
+    c6 = np.sqrt(g.S**2 + c5**2) * np.cos(cell.gamma - eta)  # = b cos(gamma - eta)
+    return np.broadcast_arrays(c1, c2, c3, c4, c5, c6)
+
+
+def _norms(c: tuple[Array, ...]) -> tuple[Array, Array]:
+    c1, c2, c3, c4, c5, c6 = c
+    n1 = np.sqrt((c3 * c4) ** 2 + (c2 * c6) ** 2 + (c1 * c6 - c3 * c5) ** 2)
+    n2 = np.sqrt((c2 * c5) ** 2 + (c2 * c4) ** 2 + (c1 * c4) ** 2)
+    return n1, n2
+
+
+def _beta_general(cell: MiuraCell, eta: ArrayLike, theta: ArrayLike) -> Array:
+    c = compat_constants(cell, eta, theta)
+    c1, c2, c3, c4, c5, c6 = c
+    n1, n2 = _norms(c)
+    # Eq. Final_Eq: (-c3 c4 / n1) cos(beta) = (c2 c5 / n2) sin(beta), both sides times n1 n2
+    beta = np.arctan2(-c3 * c4 * n2, c2 * c5 * n1)
+    beta = np.where(beta < 0.0, beta + np.pi, beta)
+    # theta = 0 (Special Case 2, and Special Case 3 with eta = pi/2): the deployed state,
+    # links upright; the other members of the singular family come from sway_branches.
+    th = np.broadcast_to(np.asarray(theta, dtype=float), beta.shape)
+    return np.where(th == 0.0, np.pi / 2, beta)
+
+
+def sway_angle(cell: MiuraCell, link: Link, theta: ArrayLike) -> Array:
+    """Link rotation angle beta [rad] in [0, pi] on the rigid folding path.
+
+    Parameters
+    ----------
+    cell : the Miura cell (a, b, gamma).
+    link : the link (only ``eta`` matters: beta depends on gamma, eta, theta,
+        not on a, b or d).
+    theta : fold angle(s) [rad] in [0, pi/2].
+
+    Special cases (Sec. 4.1): theta = 0 gives beta = pi/2 (links upright);
+    eta = pi/2 gives beta = 0 for theta > 0 (Special Case 1, the beta = pi
+    root penetrates); eta = 0 or pi returns the symmetric member of the
+    singular family.  The sway branches are in :func:`sway_branches`.
+
+    >>> cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
+    >>> float(np.rad2deg(sway_angle(cell, Link(np.deg2rad(60), 0.02), 0.0)))
+    90.0
+    """
+    th = check_theta(theta)
+    return _beta_general(cell, link.eta, th)
+
+
+def top_offset(cell: MiuraCell, link: Link, theta: ArrayLike, beta: ArrayLike | None = None,
+               ) -> Array:
+    """Offset (dx, dy, dz) [m] of the upper sheet over the lower one, shape ``(..., 3)``.
+
+    Eq. Delta_xyz, i.e. ``R (0, d cos beta, -d sin beta)``.  ``beta`` defaults to
+    the rigid path :func:`sway_angle`; pass it to evaluate a sway state.
+    """
+    th = check_theta(theta)
+    if beta is None:
+        beta = _beta_general(cell, link.eta, th)
+    beta = np.asarray(beta, dtype=float)
+    check_range("beta", np.rad2deg(beta), 0.0, 180.0, unit="deg")
+    c = compat_constants(cell, link.eta, th)
+    c1, c2, c3, c4, c5, c6 = c
+    n1, n2 = _norms(c)
+    cb, sb = np.cos(beta), np.sin(beta)
+    d = link.d
+    dx = d * (-c3 * c4 * cb / n1 - c2 * c5 * sb / n2)
+    dy = d * ((c1 * c6 - c3 * c5) * cb / n1 + c2 * c4 * sb / n2)
+    dz = d * (c2 * c6 * cb / n1 - c1 * c4 * sb / n2)
+    return np.stack(np.broadcast_arrays(dx, dy, dz), axis=-1)
+
+
+def _triangle_wave(u: Array) -> Array:
+    """0 at even integers, 1 at odd integers, slope +-1 between (Eq. Condition_Contact)."""
+    return np.abs(np.mod(u + 1.0, 2.0) - 1.0)
+
+
+def contact_margin(cell: MiuraCell, link: Link, theta: ArrayLike,
+                   beta: ArrayLike | None = None) -> Array:
+    """Clearance [m] of the upper sheet above the lower one (Eq. Condition_Contact).
+
+    ``dz - H tri(dy / L)`` where tri is the triangle wave of the Miura profile:
+    the panels touch or penetrate where this is <= 0.  Exact for the sheets as
+    zero-thickness surfaces (the profile is the same at every x because dx = 0).
+    """
+    th = check_theta(theta)
+    off = top_offset(cell, link, th, beta)
+    g = cell.geometry(th)
+    return off[..., 2] - g.H * _triangle_wave(off[..., 1] / g.L)
+
+
+@dataclass(frozen=True)
+class SwayBranches:
+    """The two branches of a double-branch design (eta = 0, pi/2 or pi).
+
+    ``sway_beta``: beta [rad] along the sway branch (Path (i)) at theta = 0,
+    from 0 to pi; ``theta`` and ``fold_beta``: the folding branch (Path (ii)).
+    ``shared_beta``: beta where the two branches meet at theta = 0.
+    """
+
+    sway_beta: Array
+    theta: Array
+    fold_beta: Array
+    shared_beta: float
+
+
+def is_double_branch(link: Link) -> bool:
+    """True for eta = 0, pi/2, pi (within 1e-12 rad): a sway branch exists at theta = 0."""
+    return bool(min(abs(link.eta), abs(link.eta - np.pi / 2), abs(link.eta - np.pi)) < _SNAP)
+
+
+def sway_branches(cell: MiuraCell, link: Link, theta: ArrayLike | None = None,
+                  n_sway: int = 181) -> SwayBranches:
+    """Both branches of a double-branch design (Fig. Kinematics, black and red lines).
+
+    Raises ValueError for an eta that is not 0, 90 or 180 deg (those designs
+    have one branch).  For eta = pi/2 the folding branch is beta = 0 for
+    theta > 0 and meets the sway branch at beta = 0; for eta = 0 or pi it is
+    the symmetric general solution, which meets the sway branch at pi/2.
+    """
+    if not is_double_branch(link):
+        raise ValueError(
+            f"eta = {np.rad2deg(link.eta):g} deg has a single branch; sway branches exist "
+            "only for eta in {0, 90, 180} deg"
+        )
+    th = check_theta(np.linspace(0.0, np.pi / 2, 91) if theta is None else theta)
+    fold = _beta_general(cell, link.eta, th)
+    perpendicular = abs(link.eta - np.pi / 2) < _SNAP
+    if perpendicular:
+        fold = np.where(th > 0.0, 0.0, 0.0)  # Path (ii) starts at (theta, beta) = (0, 0)
+    return SwayBranches(
+        sway_beta=np.linspace(0.0, np.pi, n_sway),
+        theta=th,
+        fold_beta=fold,
+        shared_beta=0.0 if perpendicular else np.pi / 2,
+    )
+
+
+# ----------------------------------------------------------------- classification
+
+def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: int = 721,
+                       iters: int = 60) -> Array:
+    """Fold angle [rad] of first panel contact, broadcast over ``eta`` and ``d``.
+
+    Returns pi/2 where no contact happens before the flat state (flat-foldable).
+    The margin of :func:`contact_margin` is sampled at ``n_theta`` fold angles
+    in (0, pi/2) and the first sign change is refined by bisection (``iters``
+    halvings: ~1e-18 rad).  eta = pi/2 touches with zero gap at every theta > 0
+    (margin = 0 up to rounding) and is flat-foldable by the paper's reading; it
+    is mapped to pi/2 here (see :func:`classify`).
+    """
+    eta = np.asarray(eta, dtype=float)
+    d = np.asarray(d, dtype=float)
+    check_range("eta", np.rad2deg(eta), 0.0, 180.0, unit="deg")
+    check_range("d", d, 0.0, lo_open=True, unit="m")
+    shape = np.broadcast_shapes(eta.shape, d.shape)
+    e = np.broadcast_to(eta, shape)[..., None]
+    dd = np.broadcast_to(d, shape)[..., None]
+    th = np.linspace(0.0, np.pi / 2, n_theta + 1)[1:-1]
+
+    def margin(theta: Array) -> Array:
+        lk = Link.__new__(Link)  # bypass scalar validation: eta, d are arrays here
+        object.__setattr__(lk, "eta", e)
+        object.__setattr__(lk, "d", 1.0)
+        off = top_offset(cell, lk, theta) * dd[..., None]
+        g = cell.geometry(theta)
+        return off[..., 2] - g.H * _triangle_wave(off[..., 1] / g.L)
+
+    m = margin(th)  # shape + (n_theta - 1,)
+    scale = dd * 1e-12
+    hit = m < -scale
+    any_hit = hit.any(axis=-1)
+    k = np.argmax(hit, axis=-1)  # first sampled penetration
+    lo = np.where(k > 0, th[np.maximum(k - 1, 0)], 0.0)[..., None]
+    hi = th[k][..., None]
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        pen = margin(mid[..., 0][..., None] * np.ones(1))[..., 0:1] < -scale
+        hi = np.where(pen, mid, hi)
+        lo = np.where(pen, lo, mid)
+    out = np.where(any_hit, hi[..., 0], np.pi / 2)
+    perpendicular = np.abs(np.broadcast_to(eta, shape) - np.pi / 2) < _SNAP
+    return np.where(perpendicular, np.pi / 2, out)
+
+
+@dataclass(frozen=True)
+class LinkClass:
+    """Classification of a design: ``kind`` is "flat-foldable" or "self-locking";
+    ``locking_angle`` [rad] is the fold angle of first contact (pi/2 if none);
+    ``double_branch`` marks eta = 0, 90, 180 deg."""
+
+    kind: str
+    locking_angle: float
+    double_branch: bool
+
+
+def classify(cell: MiuraCell, link: Link) -> LinkClass:
+    """Classify a design by the contact condition along its rigid folding path.
+
+    Self-locking: the sheets touch before the flat state (theta < pi/2);
+    flat-foldable: they do not (touching only at theta = pi/2 is allowed).
+    eta = pi/2 is handled on purpose: on Path (ii) (beta = 0) the links lie in
+    the panels and the sheets are stacked with zero gap for every theta > 0;
+    the paper's "<=" would call that contact, the paper calls it flat-foldable,
+    and so do we (the sheets touch but never interpenetrate).
+    """
+    lock = float(locking_angle_grid(cell, link.eta, link.d))
+    kind = "self-locking" if lock < np.pi / 2 else "flat-foldable"
+    return LinkClass(kind=kind, locking_angle=lock, double_branch=is_double_branch(link))
+
+
+def classify_link(cell: MiuraCell, link: Link) -> str:
+    """"flat-foldable" or "self-locking" (see :func:`classify`)."""
+    return classify(cell, link).kind
+
+
+def locking_angle(cell: MiuraCell, link: Link) -> float:
+    """Fold angle [rad] at which the panels first touch; pi/2 for flat-foldable designs."""
+    return classify(cell, link).locking_angle
