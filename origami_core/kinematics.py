@@ -40,6 +40,7 @@ __all__ = [
     "locking_angle",
     "is_double_branch",
     "locking_angle_grid",
+    "link_grid",
 ]
 
 Array = NDArray[np.float64]
@@ -130,6 +131,23 @@ def top_offset(cell: MiuraCell, link: Link, theta: ArrayLike, beta: ArrayLike | 
     return np.stack(np.broadcast_arrays(dx, dy, dz), axis=-1)
 
 
+def link_grid(eta: ArrayLike, d: ArrayLike = 1.0) -> Link:
+    """A :class:`Link` whose ``eta`` [rad] and ``d`` [m] are arrays, for vectorised maps.
+
+    The scalar constructor validates one design; this one checks whole grids.
+    """
+    eta = np.asarray(eta, dtype=float)
+    d = np.asarray(d, dtype=float)
+    check_range("eta", np.rad2deg(eta), 0.0, 180.0, unit="deg")
+    check_range("d", d, 0.0, lo_open=True, unit="m")
+    lk = Link.__new__(Link)
+    object.__setattr__(lk, "eta", eta)
+    object.__setattr__(lk, "d", d)
+    object.__setattr__(lk, "w", 0.01)
+    object.__setattr__(lk, "t", 0.6e-3)
+    return lk
+
+
 def _triangle_wave(u: Array) -> Array:
     """0 at even integers, 1 at odd integers, slope +-1 between (Eq. Condition_Contact)."""
     return np.abs(np.mod(u + 1.0, 2.0) - 1.0)
@@ -204,24 +222,26 @@ def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: i
 
     Returns pi/2 where no contact happens before the flat state (flat-foldable).
     The margin of :func:`contact_margin` is sampled at ``n_theta`` fold angles
-    in (0, pi/2) and the first sign change is refined by bisection (``iters``
-    halvings: ~1e-18 rad).  eta = pi/2 touches with zero gap at every theta > 0
+    in (0, pi/2), plus 20 clustered geometrically towards pi/2 (down to 1e-11
+    rad from it), and the first sign change is refined by bisection (``iters``
+    halvings: ~1e-18 rad).  A contact closer than 1e-11 rad to the flat state
+    counts as flat-foldable.  eta = pi/2 touches with zero gap at every theta > 0
     (margin = 0 up to rounding) and is flat-foldable by the paper's reading; it
     is mapped to pi/2 here (see :func:`classify`).
     """
-    eta = np.asarray(eta, dtype=float)
+    eta = link_grid(eta, d).eta
     d = np.asarray(d, dtype=float)
-    check_range("eta", np.rad2deg(eta), 0.0, 180.0, unit="deg")
-    check_range("d", d, 0.0, lo_open=True, unit="m")
     shape = np.broadcast_shapes(eta.shape, d.shape)
     e = np.broadcast_to(eta, shape)[..., None]
     dd = np.broadcast_to(d, shape)[..., None]
-    th = np.linspace(0.0, np.pi / 2, n_theta + 1)[1:-1]
+    # uniform samples plus a geometric cluster towards the flat state, where the
+    # contact of designs near a boundary (e.g. eta -> 2 gamma - 90 deg) happens
+    th = np.union1d(np.linspace(0.0, np.pi / 2, n_theta + 1)[1:-1],
+                    np.pi / 2 - np.logspace(-1.5, -11, 20))
+
+    lk = link_grid(e, 1.0)
 
     def margin(theta: Array) -> Array:
-        lk = Link.__new__(Link)  # bypass scalar validation: eta, d are arrays here
-        object.__setattr__(lk, "eta", e)
-        object.__setattr__(lk, "d", 1.0)
         off = top_offset(cell, lk, theta) * dd[..., None]
         g = cell.geometry(theta)
         return off[..., 2] - g.H * _triangle_wave(off[..., 1] / g.L)

@@ -1,0 +1,155 @@
+"""Command line: ``spaced-origami run|list|export|reproduce|bench``.
+
+Bad input (a case file error, an out-of-range value, an existing run
+directory) prints one line on stderr and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from .cases import CaseError, load_case
+from .runner import RunExistsError, get_pipeline, pipelines, run_case
+
+__all__ = ["main"]
+
+log = logging.getLogger("spaced_origami")
+
+
+def _cases_dir() -> Path:
+    return Path.cwd() / "cases"
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    case = load_case(args.case)
+    if case.sweep:
+        from .sweeps import run_sweep
+
+        out = run_sweep(case, out=args.out, force=args.force, quick=args.quick,
+                        progress=not args.quiet, scheduler=args.scheduler, yes=args.yes,
+                        workers=args.workers)
+    else:
+        out = run_case(case, out=args.out, force=args.force, quick=args.quick,
+                       progress=not args.quiet)
+    print(out)
+    return 0
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    print("pipelines:")
+    for name, cls in sorted(pipelines().items()):
+        desc = f"unavailable ({cls})" if isinstance(cls, Exception) else cls.description
+        print(f"  {name:<20} {desc}")
+    folder = Path(args.cases) if args.cases else _cases_dir()
+    print(f"cases ({folder}):")
+    for path in sorted(folder.glob("*.toml")):
+        try:
+            case = load_case(path)
+            print(f"  {path.name:<28} [{case.pipeline}] {case.description}")
+        except CaseError as exc:
+            print(f"  {path.name:<28} invalid: {exc}")
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .cases import parse_params
+    from .export import write_fold, write_vtk
+
+    case = load_case(args.case)
+    pipe = get_pipeline(case.pipeline)
+    if not hasattr(pipe, "stack"):
+        raise CaseError(f"pipeline '{case.pipeline}' has no stack geometry to export")
+    stack = pipe.stack(parse_params(pipe.Params, case.params))
+    out = Path(args.output or f"{case.name}.{args.format}")
+    if out.exists() and not args.force:
+        raise RunExistsError(f"{out} exists; pass --force to overwrite it")
+    theta = np.deg2rad(args.theta_deg)
+    if args.format == "fold":
+        write_fold(out, stack, theta, frames=args.frames)
+    else:
+        write_vtk(out, stack.state(theta))
+    print(out)
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    report = reproduce(out=Path(args.out), quick=args.quick, progress=not args.quiet,
+                       cases_dir=Path(args.cases) if args.cases else _cases_dir())
+    print(report)
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import run_benchmarks
+
+    print(run_benchmarks(Path(args.dir), smoke=args.smoke))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="spaced-origami", description=__doc__.splitlines()[0])
+    ap.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("run", help="run a case file (or its [sweep])")
+    r.add_argument("case", help="path to a cases/*.toml file")
+    r.add_argument("--out", default="runs", help="output folder (default: runs)")
+    r.add_argument("--force", action="store_true", help="overwrite an existing run")
+    r.add_argument("--quick", action="store_true", help="coarse settings (tests, smoke runs)")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--scheduler", default=None, help="dask scheduler address tcp://host:port")
+    r.add_argument("--workers", type=int, default=None, help="local worker processes")
+    r.add_argument("--yes", action="store_true", help="run sweeps larger than the safety limit")
+    r.set_defaults(func=cmd_run)
+
+    ls = sub.add_parser("list", help="list pipelines and cases")
+    ls.add_argument("--cases", default=None, help="folder of case files (default: ./cases)")
+    ls.set_defaults(func=cmd_list)
+
+    ex = sub.add_parser("export", help="export the case's stack geometry (FOLD or VTK)")
+    ex.add_argument("case")
+    ex.add_argument("--format", choices=("fold", "vtk"), default="fold")
+    ex.add_argument("--theta-deg", type=float, default=30.0, help="fold angle of the state")
+    ex.add_argument("--frames", type=int, default=10, help="FOLD frames from 0 to theta")
+    ex.add_argument("-o", "--output", default=None)
+    ex.add_argument("--force", action="store_true")
+    ex.set_defaults(func=cmd_export)
+
+    rp = sub.add_parser("reproduce", help="run every case and report the paper's claims")
+    rp.add_argument("--quick", action="store_true")
+    rp.add_argument("--quiet", action="store_true")
+    rp.add_argument("--out", default="runs/reproduce")
+    rp.add_argument("--cases", default=None)
+    rp.set_defaults(func=cmd_reproduce)
+
+    b = sub.add_parser("bench", help="run benchmarks/ and rewrite benchmarks/RESULTS.md")
+    b.add_argument("--dir", default="benchmarks")
+    b.add_argument("--smoke", action="store_true", help="small sizes (CI)")
+    b.set_defaults(func=cmd_bench)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    try:
+        return args.func(args)
+    except (ValueError, FileExistsError) as exc:  # CaseError is a ValueError
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"spaced-origami: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("spaced-origami: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

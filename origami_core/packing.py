@@ -1,0 +1,88 @@
+"""Packing ratio (Tu & Filipov, Sec. 4.3): deployed volume over stowed volume.
+
+The volume is that of the circumscribed cuboid of the whole stack; the stowed
+state is theta = 85 deg, the deployed one theta = 0.  For a uniform block of
+``n_layers`` identical nx x ny-panel sheets the cuboid has the closed form
+
+    (nx S) * (ny L + V + (N - 1) |dy|) * (H + (N - 1) |dz|)
+
+(links lie between their two panels, so they never widen the union of the
+sheets' boxes); :meth:`origami_core.stack.StackState.volume` computes the same
+from vertex coordinates and the tests check the two agree.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .geometry import Link, MiuraCell, check_theta
+from .kinematics import link_grid, locking_angle_grid, top_offset
+
+__all__ = ["block_volume", "packing_ratio", "packing_ratio_grid", "STOWED_THETA"]
+
+STOWED_THETA = np.deg2rad(85.0)  # Sec. 4.3: "we calculate the volume when theta = 85 deg"
+
+
+def block_volume(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, theta: ArrayLike,
+                 nx: int, ny: int, n_layers: int) -> NDArray[np.float64]:
+    """Circumscribed-cuboid volume [m^3] of a uniform block on the rigid path,
+    broadcast over ``eta``, ``d`` and ``theta``."""
+    th = check_theta(theta)
+    g = cell.geometry(th)
+    off = top_offset(cell, link_grid(eta), th) * np.asarray(d, dtype=float)[..., None]
+    gaps = n_layers - 1
+    ex = nx * g.S
+    ey = ny * g.L + (g.V if nx >= 1 else 0.0) + gaps * np.abs(off[..., 1])
+    ez = g.H + gaps * np.abs(off[..., 2])
+    return ex * ey * ez
+
+
+def packing_ratio_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, *, m: int = 4, n: int = 3,
+                       n_layers: int = 2, theta_stowed: float = STOWED_THETA,
+                       ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Packing ratios of m x n-cell blocks of ``n_layers`` over grids of eta [rad], d [m].
+
+    Returns ``(ratio, reachable)``: ``reachable`` is False where the design
+    self-locks before ``theta_stowed`` (its ratio there is the geometric value
+    at theta_stowed, which the folding cannot reach; mask it when plotting).
+    """
+    eta = link_grid(eta, d).eta
+    d = np.asarray(d, dtype=float)
+    if n_layers < 2:
+        raise ValueError(f"n_layers = {n_layers} must be >= 2 (one layer has no deployed volume)")
+    for name, v in (("m", m), ("n", n)):
+        if int(v) != v or v < 1:
+            raise ValueError(f"{name} = {v} must be an integer >= 1")
+    nx, ny = 2 * m, 2 * n
+    deployed = block_volume(cell, eta, d, 0.0, nx, ny, n_layers)
+    stowed = block_volume(cell, eta, d, theta_stowed, nx, ny, n_layers)
+    reachable = locking_angle_grid(cell, eta, d) >= theta_stowed
+    return deployed / stowed, reachable
+
+
+def packing_ratio(cell: MiuraCell, link: Link, *, m: int = 4, n: int = 3, n_layers: int = 2,
+                  theta_stowed: float = STOWED_THETA, allow_locking: bool = False) -> float:
+    """Packing ratio of an m x n-cell, ``n_layers`` block (the paper's 4 x 3 x 2 default).
+
+    Deployed volume (theta = 0) over the volume at ``theta_stowed`` (85 deg).
+    A design that self-locks before ``theta_stowed`` cannot reach it: ValueError
+    unless ``allow_locking`` (then the ratio at its locking angle is returned).
+
+    >>> cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
+    >>> round(packing_ratio(cell, Link(np.deg2rad(60), 0.08)), 2)
+    6.55
+    """
+    ratio, ok = packing_ratio_grid(cell, link.eta, link.d, m=m, n=n, n_layers=n_layers,
+                                   theta_stowed=theta_stowed)
+    if bool(ok):
+        return float(ratio)
+    lock = float(locking_angle_grid(cell, link.eta, link.d))
+    if not allow_locking:
+        raise ValueError(
+            f"eta = {np.rad2deg(link.eta):g} deg, d = {link.d:g} m self-locks at theta = "
+            f"{np.rad2deg(lock):.3f} deg < theta_stowed = {np.rad2deg(theta_stowed):g} deg; "
+            "pass allow_locking=True for the ratio at the locking angle")
+    r, _ = packing_ratio_grid(cell, link.eta, link.d, m=m, n=n, n_layers=n_layers,
+                              theta_stowed=lock)
+    return float(r)

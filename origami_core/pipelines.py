@@ -1,0 +1,161 @@
+"""The kinematics pipeline: rigid folding paths, classification, packing (issue: core)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from .cases import param
+from .geometry import Link, MiuraCell
+from .kinematics import classify, link_grid, locking_angle_grid, sway_angle
+from .packing import packing_ratio_grid
+from .runner import PipelineResult, RunContext
+from .stack import Stack
+
+__all__ = ["KinematicsParams", "Kinematics", "design_fraction", "flat_foldable_lower_edge"]
+
+
+@dataclass(frozen=True)
+class KinematicsParams:
+    a: float = param(0.04, "Miura panel side a", unit="m", lo=0.0, lo_open=True)
+    b: float = param(0.04, "Miura panel side b", unit="m", lo=0.0, lo_open=True)
+    gamma: float = param(np.deg2rad(60), "sector angle", angle=True, lo=0, hi=90,
+                         lo_open=True, hi_open=True)
+    eta: float = param(np.deg2rad(60), "link orientation of the case's design", angle=True,
+                       lo=0, hi=180)
+    d: float = param(0.02, "link length = sheet spacing", unit="m", lo=0.0, lo_open=True)
+    w: float = param(0.01, "link width", unit="m", lo=0.0, lo_open=True)
+    t: float = param(0.6e-3, "link thickness", unit="m", lo=0.0, lo_open=True)
+    eta_paths: tuple[float, ...] = param(tuple(np.deg2rad(np.arange(0, 181, 15)).tolist()),
+                                         "eta of the beta-theta curves", angle=True,
+                                         lo=0, hi=180)
+    n_theta: int = param(91, "fold angles on each path", lo=2)
+    n_eta: int = param(181, "eta samples of the maps", lo=2)
+    n_d: int = param(50, "d/a samples of the maps", lo=2)
+    d_over_a_max: float = param(2.0, "largest d/a of the maps", lo=0.0, lo_open=True)
+    n_gamma: int = param(45, "gamma samples of the design-space map", lo=2)
+    design_d_ratios: tuple[float, ...] = param((0.5, 1.0, 2.0), "d/a of the design-space maps",
+                                               lo=0.0, lo_open=True)
+    block_m: int = param(4, "cells along x of the packing block", lo=1)
+    block_n: int = param(3, "cells along y of the packing block", lo=1)
+    block_layers: int = param(2, "layers of the packing block", lo=2)
+
+
+def design_fraction(a: float, b: float, gamma: np.ndarray, eta: np.ndarray, d: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Flat-foldable mask over (eta, gamma) [rad] and its area fraction for spacing d [m]."""
+    ff = np.stack([locking_angle_grid(MiuraCell(a, b, float(g)), eta, d) >= np.pi / 2
+                   for g in gamma], axis=-1)  # (eta, gamma); vectorised over eta inside
+    return ff, ff.mean()
+
+
+def flat_foldable_lower_edge(cell: MiuraCell, d: float, tol: float = 1e-10) -> float:
+    """Smallest eta [rad] in (0, pi/2) that is flat-foldable, by bisection on the
+    classification (the boundary of the paper's blue cluster, Fig. Kinematics)."""
+    lo, hi = 1e-9, np.pi / 2 - 1e-9  # lo self-locking, hi flat-foldable (eta -> 90 deg)
+    if locking_angle_grid(cell, lo, d) >= np.pi / 2:
+        return 0.0
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if locking_angle_grid(cell, mid, d) >= np.pi / 2:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+class Kinematics:
+    name = "kinematics"
+    description = "rigid folding paths, classification, packing ratio and design-space maps"
+    Params = KinematicsParams
+
+    def stack(self, p: KinematicsParams) -> Stack:
+        cell = MiuraCell(p.a, p.b, p.gamma)
+        return Stack.basic_assembly(cell, Link(p.eta, p.d, p.w, p.t))
+
+    def run(self, p: KinematicsParams, ctx: RunContext) -> PipelineResult:
+        from . import figures
+
+        t0 = time.perf_counter()
+        cell = MiuraCell(p.a, p.b, p.gamma)
+        link = Link(p.eta, p.d, p.w, p.t)
+        stack = self.stack(p)
+        cls = classify(cell, link)
+        n_eta, n_d, n_gamma = (p.n_eta, p.n_d, p.n_gamma)
+        if ctx.quick:
+            n_eta, n_d, n_gamma = min(n_eta, 37), min(n_d, 12), min(n_gamma, 10)
+
+        theta = np.linspace(0, np.pi / 2, p.n_theta)
+        eta_p = np.asarray(p.eta_paths)
+        beta = sway_angle(cell, link_grid(eta_p[:, None]), theta[None, :])
+        lock_p = locking_angle_grid(cell, eta_p, p.d)
+
+        eta = np.linspace(0, np.pi, n_eta)
+        d_over_a = np.linspace(p.d_over_a_max / n_d, p.d_over_a_max, n_d)
+        lock_map = locking_angle_grid(cell, eta[:, None], d_over_a[None, :] * p.a)
+        pr_map, reach = packing_ratio_grid(cell, eta[:, None], d_over_a[None, :] * p.a,
+                                           m=p.block_m, n=p.block_n, n_layers=p.block_layers)
+        gam = np.linspace(np.deg2rad(2), np.deg2rad(88), n_gamma)
+        ff, frac = zip(*(design_fraction(p.a, p.b, gam, eta, r * p.a)
+                         for r in p.design_d_ratios), strict=True)
+        pr_case, reach_case = packing_ratio_grid(cell, p.eta, p.d, m=p.block_m, n=p.block_n,
+                                                 n_layers=p.block_layers)
+        edge = flat_foldable_lower_edge(cell, p.d)
+        deployed = stack.state(0.0)
+
+        deg = np.rad2deg
+        ds = xr.Dataset(
+            {
+                "beta_path": (("eta_path", "theta"), deg(beta),
+                              {"units": "deg", "long_name": "link rotation angle beta"}),
+                "lock_path": ("eta_path", deg(lock_p),
+                              {"units": "deg", "long_name": "self-locking fold angle"}),
+                "locking_angle_map": (("eta", "d_over_a"), deg(lock_map),
+                                      {"units": "deg",
+                                       "long_name": "self-locking fold angle (90: flat-foldable)"}),
+                "packing_ratio_map": (("eta", "d_over_a"), pr_map,
+                                      {"units": "1", "long_name": "packing ratio at 85 deg"}),
+                "flat_foldable_map": (("eta", "d_over_a"), reach,
+                                      {"long_name": "reaches 85 deg without contact"}),
+                "flat_foldable_design": (("d_ratio", "eta", "gamma"), np.stack(ff),
+                                         {"long_name": "rigid and flat-foldable"}),
+                "design_fraction": ("d_ratio", np.array(frac),
+                                    {"units": "1",
+                                     "long_name": "flat-foldable fraction of eta-gamma space"}),
+            },
+            coords={
+                "eta_path": ("eta_path", deg(eta_p), {"units": "deg"}),
+                "theta": ("theta", deg(theta), {"units": "deg", "long_name": "fold angle"}),
+                "eta": ("eta", deg(eta), {"units": "deg", "long_name": "link orientation"}),
+                "d_over_a": ("d_over_a", d_over_a, {"units": "1"}),
+                "gamma": ("gamma", deg(gam), {"units": "deg", "long_name": "sector angle"}),
+                "d_ratio": ("d_ratio", np.asarray(p.design_d_ratios), {"units": "1",
+                                                                       "long_name": "d / a"}),
+            },
+            attrs={"gamma_deg": float(deg(p.gamma)),
+                   "block": f"{p.block_m} x {p.block_n} x {p.block_layers}",
+                   "solver": "closed form (Eq. GeneralSolution) + contact bisection"},
+        )
+        ds.attrs["compute_time_s"] = time.perf_counter() - t0
+        summary = {
+            "classification": cls.kind,
+            "locking_angle_deg": float(deg(cls.locking_angle)),
+            "double_branch": cls.double_branch,
+            "packing_ratio": float(pr_case),
+            "packing_ratio_reachable": bool(reach_case),
+            "flat_foldable_lower_edge_deg": float(deg(edge)),
+            "n_links": len(stack.sites),
+            "deployed_volume_m3": deployed.volume,
+            **{f"design_fraction_d{r:g}a": float(f)
+               for r, f in zip(p.design_d_ratios, frac, strict=True)},
+        }
+        figs = {
+            "beta_vs_theta": figures.fig_beta_theta(ds),
+            "classification_map": figures.fig_classification_map(ds),
+            "packing_ratio_map": figures.fig_packing_map(ds),
+            "design_space": figures.fig_design_space(ds),
+        }
+        return PipelineResult(ds, summary, figs)
