@@ -112,9 +112,9 @@ def test_bad_states_and_sites():
 def test_cross_section_of_plates_with_holes():
     cell = MiuraCell(0.05, 0.05, deg(60))
     link = Link(deg(60), 0.05)
-    sheets = [Sheet.rect(2, n, j0=k, hole_pitch=0.05, hole_diameter=0.008)
-              for k, n in enumerate((2, 4, 6))]
-    stack = Stack(cell, link, sheets, [LinkSite(0, 0, 2), LinkSite(1, 0, 4)])
+    sheets = [Sheet.rect(2, n, j0=j0, hole_pitch=0.05, hole_diameter=0.008)
+              for j0, n in ((2, 2), (0, 4), (0, 6))]
+    stack = Stack(cell, link, sheets, [LinkSite(0, 0, 2), LinkSite(1, 0, 2)])
     cs = stack.state(0.0).cross_section(x=0.5 * float(cell.geometry(0.0).S))
     assert cs.layer == [0, 1, 2]
     for k, (poly, holes) in enumerate(zip(cs.polylines, cs.hole_centres, strict=True)):
