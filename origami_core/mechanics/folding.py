@@ -1,0 +1,159 @@
+"""Elastic folding of a stack from the flat state (Tu & Filipov, Sec. "Modeling of the
+elastic-folding mechanics", Fig. 2(g); results in Sec. "Elastic folding paths").
+
+Loading of the paper, made concrete for a stack whose bottom layer spans
+vertices i = 0..nx, j = 0..ny (the basic assembly: nx = 2, ny = 3):
+
+* six constraints on three bottom nodes that leave rigid folding free:
+  vertex (0, 0): x, y, z; vertex (0, 2): x, z; vertex (nx, 0): z (every even-j
+  vertex stays at z = 0 and the x = 0 edge stays at x = 0 while folding);
+* the folding load: unit forces along -x on the outer edge i = nx of the two
+  outermost layers (4 + 4 = 8 nodes for the basic assembly);
+* the perturbation: 1/100 of the folding load on four bottom nodes with odd j
+  at the two x-edges, along the displacement of those nodes when the rigid
+  stack folds from the flat state (from the core's ``Stack.state``), then as
+  a follower load parallel to each node's last increment (Fig. 2(g) caption).
+
+Delta is the mean displacement of the folding-load nodes along -x.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..kinematics import sway_angle
+from ..stack import Stack
+from .materials import MYLAR, PAPERBOARD, Material
+from .mesh import StackMesh, mesh_stack, rigid_state
+from .solvers import PathResult, mgdcm
+
+# supports: (i offset or "nx", j offset, constrained dofs) on the bottom layer
+SUPPORTS = {
+    "edge": [(0, 0, (0, 1, 2)), (0, 2, (0, 2)), ("nx", 0, (2,))],
+    "spread": [(0, 0, (0, 1, 2)), ("nx", 0, (1, 2)), (1, 2, (2,))],
+}
+# perturbation nodes: (layer, i offset or "nx", j offset), j offsets odd
+PERTURB = {
+    "edges_both": [("bottom", 0, 1), ("bottom", "nx", 1), ("top", 0, 1), ("top", "nx", 1)],
+    "edges_bottom": [("bottom", 0, 1), ("bottom", "nx", 1), ("bottom", 0, 3),
+                     ("bottom", "nx", 3)],
+    "centre_both": [("bottom", 1, 1), ("bottom", 1, 3), ("top", 1, 1), ("top", 1, 3)],
+    "centre_bottom": [("bottom", 1, 1), ("bottom", 1, 3), ("bottom", 0, 1),
+                      ("bottom", "nx", 1)],
+}
+
+__all__ = ["FoldingSetup", "folding_setup", "fold_path", "FoldPath"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class FoldingSetup:
+    mesh: StackMesh
+    free: NDArray[np.bool_]
+    load_nodes: NDArray[np.int64]
+    perturb_nodes: NDArray[np.int64]
+    perturb_dir0: Array  # (4, 3) unit initial perturbation directions
+    perturb_ratio: float
+
+    def load(self, x: Array, dx_prev: Array | None) -> Array:
+        """Reference load (n_dof,) [N]: unit folding forces plus the follower perturbation."""
+        P = np.zeros((self.mesh.model.n_nodes, 3))
+        P[self.load_nodes, 0] = -1.0
+        if dx_prev is None:
+            d = self.perturb_dir0
+        else:
+            d = dx_prev[self.perturb_nodes]
+            nrm = np.linalg.norm(d, axis=1, keepdims=True)
+            d = np.where(nrm > 0, d / np.where(nrm > 0, nrm, 1.0), self.perturb_dir0)
+        P[self.perturb_nodes] += self.perturb_ratio * d
+        return P.ravel()
+
+    def delta(self, x: Array) -> float:
+        """Mean displacement of the folding-load nodes along -x [m]."""
+        return float(-np.mean(x[self.load_nodes, 0] - self.mesh.model.X0[self.load_nodes, 0]))
+
+
+def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = MYLAR,
+                  refine: int = 1, perturb_ratio: float = 0.01,
+                  supports: str = "edge", perturb: str = "edges_both",
+                  probe_deg: float = 1.0) -> FoldingSetup:
+    """Mesh ``stack`` flat and set up the paper's supports and loads (see module doc)."""
+    mesh = mesh_stack(stack, 0.0, sheet=sheet, link=link, refine=refine)
+    bottom = stack.sheets[0]
+    nx = int(bottom.mask.shape[0] + bottom.i0)
+    i0, j0 = bottom.i0, bottom.j0
+    fixed = np.zeros((mesh.model.n_nodes, 3), bool)
+    if supports not in SUPPORTS:
+        raise ValueError(f"supports = {supports!r} must be one of {', '.join(SUPPORTS)}")
+    for (di, dj, dofs) in SUPPORTS[supports]:
+        i = nx if di == "nx" else i0 + di
+        fixed[mesh.node(0, i, j0 + dj), list(dofs)] = True
+    layers = sorted({0, stack.n_layers - 1})
+    load_nodes = np.array([n for k in layers for n, (i, _) in
+                           zip(mesh.layer_vertex_nodes[k], mesh.layer_vertex_ij[k], strict=True)
+                           if i == nx])
+    if perturb not in PERTURB:
+        raise ValueError(f"perturb = {perturb!r} must be one of {', '.join(PERTURB)}")
+    top = stack.n_layers - 1
+    pert = [(0 if k == "bottom" else top, nx if di == "nx" else i0 + di, j0 + dj)
+            for k, di, dj in PERTURB[perturb]]
+    pert_nodes = np.array([mesh.node(k, i, j) for k, i, j in pert])
+    # direction: rigid displacement of those vertices from flat to a slightly folded state
+    th = np.deg2rad(probe_deg)
+    s1 = rigid_state(stack, th, check_contact=False)
+    X1 = []
+    for k, i, j in pert:
+        vij = mesh.layer_vertex_ij[k]
+        row = int(np.flatnonzero((vij[:, 0] == i) & (vij[:, 1] == j))[0])
+        X1.append(s1.sheet_vertices[k][row])
+    d0 = np.array(X1) - mesh.model.X0[pert_nodes]
+    d0 /= np.linalg.norm(d0, axis=1, keepdims=True)
+    return FoldingSetup(mesh=mesh, free=~fixed.ravel(), load_nodes=load_nodes,
+                        perturb_nodes=pert_nodes, perturb_dir0=d0, perturb_ratio=perturb_ratio)
+
+
+@dataclass
+class FoldPath:
+    """An elastic folding path with its rigid reference."""
+
+    theta: Array  # fold angle of the bottom layer [rad]
+    beta: Array  # mean link angle [rad]
+    beta_spread: Array  # max - min over links [rad]
+    beta_rigid: Array  # rigid beta at the same theta [rad]
+    lam: Array  # folding force per load node [N]
+    delta: Array  # Delta [m]
+    path: PathResult
+
+    @property
+    def max_beta_deviation(self) -> float:
+        """max |beta - beta_rigid| over the path [rad]."""
+        return float(np.max(np.abs(self.beta - self.beta_rigid)))
+
+
+def fold_path(setup: FoldingSetup, n_steps: int = 200, lam0: float = 0.2,
+              theta_max: float = np.deg2rad(80.0), tol: float = 1e-8,
+              on_failure: str = "stop") -> FoldPath:
+    """Fold from flat by MGDCM until the bottom layer reaches ``theta_max`` [rad]."""
+    mesh = setup.mesh
+    t0 = time.perf_counter()
+
+    def record(x: Array) -> dict[str, float]:
+        b = mesh.link_angles(x)
+        return dict(theta=mesh.fold_angle(x), beta=float(np.mean(b)),
+                    beta_spread=float(np.ptp(b)), delta=setup.delta(x))
+
+    res = mgdcm(mesh.model, setup.free, setup.load, n_steps=n_steps, lam0=lam0, tol=tol,
+                stop=lambda x, lam: mesh.fold_angle(x) >= theta_max, record=record,
+                on_failure=on_failure)
+    rec = res.records
+    cell, link = mesh.stack.cell, mesh.stack.link
+    beta_rigid = sway_angle(cell, link, np.clip(rec["theta"], 0.0, np.pi / 2))
+    res.wall_s = time.perf_counter() - t0
+    return FoldPath(theta=rec["theta"], beta=rec["beta"], beta_spread=rec["beta_spread"],
+                    beta_rigid=np.asarray(beta_rigid), lam=res.lam, delta=rec["delta"],
+                    path=res)

@@ -1,0 +1,492 @@
+"""Bar-and-hinge mesh of a :class:`origami_core.stack.Stack` (or of a single sheet).
+
+Mesh (our choice; the paper's Fig. 2(g) mesh of 60 nodes / 64 triangles cannot
+be pinned down from the text, see docs/mechanics.md):
+
+* every sheet panel (a rigid parallelogram of the core's lattice) is split
+  into ``refine`` x ``refine`` sub-parallelograms on a lattice shared with its
+  neighbours, each split along its shorter diagonal; ``refine = 1`` with no
+  links is the MERLIN-style N4B5 sheet (4 nodes and 5 bars per panel);
+* link hinge nodes (o, p on the lower panel, r, q on the upper) are embedded
+  in their panels: a panel carrying links is triangulated (Delaunay in its
+  flat-state plane) through its lattice points and link nodes, so a link is
+  glued to the plate as the paper's tabs are; each hinge o-p (r-q) must come
+  out as a mesh edge, else ValueError (links too close);
+* each link is a w x d rectangle of two triangles (diagonal o-q, a bending
+  hinge), joined to its panels by two folding hinges;
+* folding hinges on sheet creases and on link hinges, bending hinges on every
+  other interior edge, bars on every edge; stiffness from
+  :mod:`origami_core.mechanics.materials` (Eqs. FBStiffness, BarArea).
+
+All geometry comes from the core: lattice vertices and link corners from
+:meth:`Stack.state` (rigid folding path), the side on which a link leans from
+:func:`origami_core.kinematics.top_offset`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import Delaunay
+
+from ..geometry import Link, MiuraCell, check_theta
+from ..kinematics import sway_angle, top_offset
+from ..stack import Sheet, Stack, StackState
+from .materials import (
+    L_STAR_OVER_T,
+    MYLAR,
+    PAPERBOARD,
+    Material,
+    bend_stiffness,
+    fold_stiffness,
+    triangle_bar_stiffness,
+)
+from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, BarHingeModel
+
+__all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "rigid_state"]
+
+Array = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+def rigid_state(stack: Stack, theta: float, beta: float | None = None,
+                check_contact: bool = True) -> StackState:
+    """The stack on its rigid path at ``theta`` (``beta`` defaults to the rigid beta).
+
+    With ``check_contact=False`` a fold angle past the self-locking angle is
+    allowed (the layers then interpenetrate; the bar-and-hinge model does not
+    model contact).  The state is built from the core's ``top_offset``.
+    """
+    if check_contact and beta is None:
+        return stack.state(theta)
+    th = float(check_theta(theta))
+    b = float(sway_angle(stack.cell, stack.link, th)) if beta is None else float(beta)
+    betas = np.full(stack.n_gaps, b)
+    off = (top_offset(stack.cell, stack.link, th, betas) if stack.n_gaps
+           else np.zeros((0, 3)))
+    off = np.atleast_2d(off).reshape(-1, 3)
+    if abs(stack.link.eta - np.pi / 2) < 1e-12 and stack.n_gaps:
+        off[:, 0] = 0.0
+    return StackState(stack, th, betas, off)
+
+
+@dataclass
+class StackMesh:
+    """A meshed stack: the model plus the bookkeeping to load, support and read it.
+
+    Attributes
+    ----------
+    model : the :class:`BarHingeModel` (reference state: the stack at ``theta``).
+    layer_vertex_ij : per layer, (nv, 2) lattice indices (i, j) of the panel corners.
+    layer_vertex_nodes : per layer, (nv,) node ids of those corners.
+    link_nodes : (n_links, 4) node ids of (o, p, q, r).
+    link_panels : (n_links, 2, 4) node ids of the corners of the lower and upper panel.
+    link_lean : (n_links, 3) unit in-panel direction of the link at beta = 0.
+    link_sign : (n_links,) +-1: ``link_lean = link_sign * (hinge x normal)``.
+    triangles : (n_tri, 3) node ids; ``tri_layer``: layer of each, -1 for links.
+    crease : (n_hinges, 5) for sheet folding hinges (layer, i0, j0, i1, j1) of the
+        crease between lattice vertices (i0, j0)-(i1, j1); -1 elsewhere.
+    """
+
+    model: BarHingeModel
+    stack: Stack
+    theta: float
+    refine: int
+    layer_vertex_ij: list[IntArray]
+    layer_vertex_nodes: list[IntArray]
+    link_nodes: IntArray
+    link_panels: IntArray
+    link_lean: Array
+    link_sign: Array
+    link_hinges: IntArray
+    triangles: IntArray
+    tri_layer: IntArray
+    crease: IntArray
+
+    def node(self, layer: int, i: int, j: int) -> int:
+        """Node id of lattice vertex (i, j) of ``layer``."""
+        ij = self.layer_vertex_ij[layer]
+        hit = np.flatnonzero((ij[:, 0] == i) & (ij[:, 1] == j))
+        if hit.size == 0:
+            raise ValueError(f"layer {layer} has no vertex ({i}, {j})")
+        return int(self.layer_vertex_nodes[layer][hit[0]])
+
+    @property
+    def counts(self) -> dict[str, int]:
+        m = self.model
+        return dict(nodes=m.n_nodes, dof=m.n_dof, triangles=int(self.triangles.shape[0]),
+                    bars=int(m.bars.shape[0]), hinges=int(m.hinges.shape[0]),
+                    fold_hinges=int(np.sum(m.hinge_kind == HINGE_FOLD)),
+                    bend_hinges=int(np.sum(m.hinge_kind == HINGE_BEND)),
+                    link_hinges=int(np.sum(m.hinge_kind == HINGE_LINK)))
+
+    # ------------------------------------------------------------ read-outs
+    def fold_angle(self, x: Array, layer: int = 0) -> float:
+        """Mean fold angle theta [rad] of a layer: the tilt of its panels from the x-y plane."""
+        q = self.stack.state(0.0).sheet_panels[layer]
+        c = x[self.layer_vertex_nodes[layer][q]]  # (n_p, 4, 3)
+        nrm = np.cross(c[:, 2] - c[:, 0], c[:, 3] - c[:, 1])
+        cz = np.abs(nrm[:, 2]) / np.linalg.norm(nrm, axis=1)
+        return float(np.mean(np.arccos(np.clip(cz, -1.0, 1.0))))
+
+    def link_angles(self, x: Array) -> Array:
+        """Link rotation angle beta [rad] of every link from the coordinates ``x``.
+
+        beta is the angle of the link o -> r from the lower panel's in-plane
+        direction normal to the hinge (the side the link leans to at beta = 0)
+        towards the panel's upward normal (Sec. 2.1, Eq. Local_Disp).
+        """
+        o, p, r = (x[self.link_nodes[:, k]] for k in (0, 1, 3))
+        nrm, y1 = _frame(x[self.link_panels[:, 0]], o, p)
+        y1 *= self.link_sign[:, None]
+        e = r - o
+        return np.arctan2(np.einsum("ni,ni->n", e, nrm), np.einsum("ni,ni->n", e, y1))
+
+
+def _panel_lattice(corners: Array, r: int) -> Array:
+    """Points (n_p, r+1, r+1, 3) of the r x r lattice of parallelogram panels.
+
+    ``corners`` (n_p, 4, 3) in the order (i,j), (i+1,j), (i+1,j+1), (i,j+1).
+    """
+    s = np.arange(r + 1) / r
+    e1 = corners[:, 1] - corners[:, 0]
+    e2 = corners[:, 3] - corners[:, 0]
+    return (corners[:, None, None, 0] + s[None, :, None, None] * e1[:, None, None]
+            + s[None, None, :, None] * e2[:, None, None])
+
+
+def _template_triangles(ids: IntArray, short_main: NDArray[np.bool_]) -> IntArray:
+    """Split the sub-quads of lattice ids (n_p, r+1, r+1) into triangles.
+
+    ``short_main[n]``: the diagonal (p, q)-(p+1, q+1) is the shorter one in panel n.
+    """
+    a = ids[:, :-1, :-1].reshape(ids.shape[0], -1)
+    b = ids[:, 1:, :-1].reshape(ids.shape[0], -1)
+    c = ids[:, 1:, 1:].reshape(ids.shape[0], -1)
+    d = ids[:, :-1, 1:].reshape(ids.shape[0], -1)
+    sm = short_main[:, None]
+    t1 = np.where(sm[..., None], np.stack([a, b, c], -1), np.stack([a, b, d], -1))
+    t2 = np.where(sm[..., None], np.stack([a, c, d], -1), np.stack([b, c, d], -1))
+    return np.concatenate([t1.reshape(-1, 3), t2.reshape(-1, 3)])
+
+
+def _delaunay_panel(pts2: Array, ids: IntArray, area: float, joggle: bool) -> IntArray:
+    """Delaunay triangles (node ids) of one panel's points in its flat plane."""
+    tri = Delaunay(pts2, qhull_options="QJ Pp" if joggle else "Qbb Qc Qz Q12")
+    simp = tri.simplices
+    p = pts2[simp]
+    ar = 0.5 * np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                      - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1]))
+    simp = simp[ar > 1e-9 * area]
+    if np.unique(simp).size != pts2.shape[0]:
+        raise ValueError("mesh: a panel point was left out of the triangulation")
+    return ids[simp]
+
+
+def _frame(corners: Array, o: Array, p: Array) -> tuple[Array, Array]:
+    """Upward unit normal of panels (n, 4, 3) and the unit vector hinge x normal."""
+    nrm = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    nrm *= np.where(nrm[:, 2:3] < 0, -1.0, 1.0)
+    x1 = (p - o) / np.linalg.norm(p - o, axis=1, keepdims=True)
+    return nrm, np.cross(x1, nrm)
+
+
+def _lean_directions(stack: Stack, corners: Array, o: Array, p: Array) -> Array:
+    """In-panel unit direction, normal to each hinge, towards which the link lies at beta = 0.
+
+    ``+-(hinge x normal)``: the sign is fixed on probe states of the rigid path
+    (the core's link corners and beta), so that each link's measured angle is
+    the paper's beta on mirrored panels too.
+    """
+    sign = np.zeros(o.shape[0])
+    for probe in (30.0, 60.0, 10.0):
+        th = np.deg2rad(probe)
+        b = float(sway_angle(stack.cell, stack.link, th))
+        if abs(np.cos(b)) < 0.05:
+            continue
+        s1 = rigid_state(stack, th, check_contact=False)
+        lv = s1.link_vertices
+        gaps = np.array([s.gap for s in stack.sites])
+        idx = [(s.i, s.j) for s in stack.sites]
+        c1 = np.array([s1.sheet_vertices[g][_corner_rows(stack.sheets[g], i, j)]
+                       for g, (i, j) in zip(gaps, idx, strict=True)])
+        n1, y1 = _frame(c1, lv[:, 0], lv[:, 1])
+        e = lv[:, 3] - lv[:, 0]
+        sign = np.sign(np.einsum("ni,ni->n", e, y1)) * np.sign(np.cos(b))
+        break
+    if np.any(sign == 0):
+        raise ValueError("mesh: cannot orient the link frames (links parallel to panels?)")
+    _, y0 = _frame(corners, o, p)
+    return sign[:, None] * y0
+
+
+def _corner_rows(sheet: Sheet, i: int, j: int) -> IntArray:
+    """Rows of the panel (i, j) corners in the sheet's vertex list (topology order)."""
+    pn = int(np.flatnonzero((sheet.panels[:, 0] == i) & (sheet.panels[:, 1] == j))[0])
+    return sheet.topology[1][pn]
+
+
+def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
+               link: Material = MYLAR, refine: int = 1,
+               l_star_over_t: float = L_STAR_OVER_T, check_contact: bool = True,
+               beta: float | None = None) -> StackMesh:
+    """Mesh ``stack`` with its reference (stress-free) state at fold angle ``theta`` [rad].
+
+    Parameters
+    ----------
+    stack : the stack (layers, links, eta, d, w).
+    theta : fold angle of the reference state [rad]; 0 = flat.
+    sheet, link : materials of the sheets and of the links.
+    refine : panel subdivision (>= 1); 1 = one quad per panel.
+    l_star_over_t : L*/t of the folding hinges (paper: 600).
+    check_contact : refuse a theta past the self-locking angle (default).
+    beta : link angle of the reference state (default: the rigid path).
+    """
+    if int(refine) != refine or refine < 1:
+        raise ValueError(f"refine = {refine} must be an integer >= 1")
+    r = int(refine)
+    st = rigid_state(stack, theta, beta=beta, check_contact=check_contact)
+    flat = rigid_state(stack, 0.0, check_contact=False)
+    n_links = len(stack.sites)
+    lv = st.link_vertices  # (n_links, 4, 3)
+    lv_flat = flat.link_vertices
+    gaps = np.array([s.gap for s in stack.sites], dtype=np.int64)
+    site_ij = np.array([[s.i, s.j] for s in stack.sites], dtype=np.int64).reshape(-1, 2)
+
+    X_parts: list[Array] = []
+    tris: list[IntArray] = []
+    tri_layer: list[IntArray] = []
+    tri_panel: list[IntArray] = []
+    layer_vertex_ij: list[IntArray] = []
+    layer_vertex_nodes: list[IntArray] = []
+    panel_corner_nodes: list[IntArray] = []
+    n0 = 0
+    # link node ids come after all lattice nodes; count lattice nodes first
+    lattice_keys = []
+    for sh in stack.sheets:
+        ij = sh.panels
+        pq = np.arange(r + 1)
+        I = r * ij[:, 0, None, None] + pq[None, :, None]
+        J = r * ij[:, 1, None, None] + pq[None, None, :]
+        I, J = np.broadcast_arrays(I, J)
+        keys, inv = np.unique(np.stack([I.ravel(), J.ravel()], 1), axis=0, return_inverse=True)
+        lattice_keys.append((keys, inv.reshape(I.shape)))
+    n_lattice = sum(kk[0].shape[0] for kk in lattice_keys)
+    link_base = n_lattice
+    link_nodes = link_base + np.arange(4 * n_links, dtype=np.int64).reshape(-1, 4)
+
+    panel_index: list[dict[tuple[int, int], int]] = []
+    for k, sh in enumerate(stack.sheets):
+        keys, inv = lattice_keys[k]
+        ids = inv + n0
+        quads = st.sheet_panels[k]
+        corners = st.sheet_vertices[k][quads]
+        corners_flat = flat.sheet_vertices[k][quads]
+        pts = _panel_lattice(corners, r)
+        pts_flat = _panel_lattice(corners_flat, r)
+        X = np.zeros((keys.shape[0], 3))
+        X[inv.ravel()] = pts.reshape(-1, 3)
+        X_parts.append(X)
+        vij, _ = sh.topology
+        layer_vertex_ij.append(vij)
+        vnodes = n0 + np.searchsorted(keys[:, 0] * (1 << 32) + keys[:, 1],
+                                      (r * vij[:, 0]) * (1 << 32) + r * vij[:, 1])
+        layer_vertex_nodes.append(vnodes)
+        panel_corner_nodes.append(vnodes[quads])
+        pidx = {(int(a), int(b)): n for n, (a, b) in enumerate(sh.panels)}
+        panel_index.append(pidx)
+        # links embedded in this layer: lower nodes (o, p) of gap k, upper (q, r) of gap k-1
+        emb: dict[int, list[int]] = {}
+        for n_l in range(n_links):
+            for layer_of, cols in ((gaps[n_l], (0, 1)), (gaps[n_l] + 1, (2, 3))):
+                if layer_of == k:
+                    pn = pidx[(int(site_ij[n_l, 0]), int(site_ij[n_l, 1]))]
+                    emb.setdefault(pn, []).extend((n_l, c) for c in cols)
+        d1 = np.linalg.norm(corners_flat[:, 2] - corners_flat[:, 0], axis=1)
+        d2 = np.linalg.norm(corners_flat[:, 3] - corners_flat[:, 1], axis=1)
+        plain = np.array([n not in emb for n in range(ij.shape[0])], dtype=bool)
+        if plain.any():
+            t = _template_triangles(ids[plain], (d1 <= d2)[plain])
+            # _template_triangles stacks all t1 then all t2: panel ids in the same order
+            pn = np.concatenate([np.repeat(np.flatnonzero(plain), r * r)] * 2)
+            tris.append(t)
+            tri_panel.append(pn)
+            tri_layer.append(np.full(t.shape[0], k))
+        for pn, members in emb.items():
+            lat_ids = ids[pn].ravel()
+            lat_pts = pts_flat[pn].reshape(-1, 3)[:, :2]
+            l_ids = np.array([link_nodes[a, c] for a, c in members])
+            l_pts = np.array([lv_flat[a, c, :2] for a, c in members])
+            if r > 1:  # drop interior lattice points crowding a link node
+                h = min(np.linalg.norm(corners_flat[pn, 1] - corners_flat[pn, 0]),
+                        np.linalg.norm(corners_flat[pn, 3] - corners_flat[pn, 0])) / r
+                pq = np.stack(np.meshgrid(np.arange(r + 1), np.arange(r + 1),
+                                          indexing="ij"), -1).reshape(-1, 2)
+                interior = np.all((pq > 0) & (pq < r), axis=1)
+                dist = np.linalg.norm(lat_pts[:, None] - l_pts[None], axis=2).min(axis=1)
+                keep = ~interior | (dist > 0.45 * h)
+                lat_ids, lat_pts = lat_ids[keep], lat_pts[keep]
+            area = float(np.linalg.norm(np.cross(corners_flat[pn, 1] - corners_flat[pn, 0],
+                                                 corners_flat[pn, 3] - corners_flat[pn, 0])))
+            t = _delaunay_panel(np.vstack([lat_pts, l_pts]), np.concatenate([lat_ids, l_ids]),
+                                area, joggle=r > 1)
+            tris.append(t)
+            tri_panel.append(np.full(t.shape[0], pn))
+            tri_layer.append(np.full(t.shape[0], k))
+        n0 += keys.shape[0]
+
+    X0 = np.vstack(X_parts + [lv.reshape(-1, 3)])
+    # unused lattice nodes (dropped near link nodes) would be free-floating: remove them
+    sheet_tris = np.concatenate(tris)
+    sheet_layer = np.concatenate(tri_layer)
+    sheet_panel = np.concatenate(tri_panel)
+
+    # link triangles (o, p, q) and (o, q, r)
+    o, p, q, rr = link_nodes.T
+    link_tris = np.concatenate([np.stack([o, p, q], 1), np.stack([o, q, rr], 1)])
+    all_tris = np.concatenate([sheet_tris, link_tris])
+    is_link_tri = np.concatenate([np.zeros(sheet_tris.shape[0], bool),
+                                  np.ones(link_tris.shape[0], bool)])
+    used = np.zeros(X0.shape[0], bool)
+    used[all_tris.ravel()] = True
+    if not used.all():
+        remap = np.cumsum(used) - 1
+        X0 = X0[used]
+        all_tris = remap[all_tris]
+        sheet_tris = remap[sheet_tris]
+        link_nodes = remap[link_nodes]
+        layer_vertex_nodes = [remap[v] for v in layer_vertex_nodes]
+        panel_corner_nodes = [remap[v] for v in panel_corner_nodes]
+        o, p, q, rr = link_nodes.T
+
+    # bars: unique triangle edges, stiffness summed over the triangles sharing them
+    E = np.where(is_link_tri, link.E, sheet.E)
+    nu = np.where(is_link_tri, link.nu, sheet.nu)
+    t = np.where(is_link_tri, link.t, sheet.t)
+    kt = triangle_bar_stiffness(X0[all_tris], E, nu, t)  # (n_tri, 3)
+    edges = np.stack([all_tris, np.roll(all_tris, -1, axis=1)], -1).reshape(-1, 2)
+    edges = np.sort(edges, axis=1)
+    bars, bar_of = np.unique(edges, axis=0, return_inverse=True)
+    k_bar = np.bincount(bar_of.ravel(), kt.ravel(), bars.shape[0])
+
+    # sheet hinges: interior edges of the sheet triangles
+    se = np.stack([sheet_tris, np.roll(sheet_tris, -1, axis=1)], -1)  # (n, 3, 2)
+    wing = np.roll(sheet_tris, -2, axis=1)  # vertex opposite each edge
+    se_sorted = np.sort(se.reshape(-1, 2), axis=1)
+    uniq, inv, cnt = np.unique(se_sorted, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    if np.any(cnt > 2):
+        raise ValueError("mesh: a sheet edge is shared by more than two triangles")
+    order = np.argsort(inv, kind="stable")
+    inner = cnt[inv[order]] == 2
+    pairs = order[inner].reshape(-1, 2)  # flat edge-slot indices, two per interior edge
+    tri_of = pairs // 3
+    ax = se_sorted[pairs[:, 0]]
+    w1 = wing.ravel()[pairs[:, 0]]
+    w2 = wing.ravel()[pairs[:, 1]]
+    sheet_hinges = np.stack([w1, ax[:, 0], ax[:, 1], w2], 1)
+    same_panel = ((sheet_panel[tri_of[:, 0]] == sheet_panel[tri_of[:, 1]])
+                  & (sheet_layer[tri_of[:, 0]] == sheet_layer[tri_of[:, 1]]))
+    L_ax = np.linalg.norm(X0[ax[:, 1]] - X0[ax[:, 0]], axis=1)
+    k_sheet = np.where(same_panel, bend_stiffness(L_ax, sheet),
+                       fold_stiffness(L_ax, sheet, l_star_over_t))
+    kind_sheet = np.where(same_panel, HINGE_BEND, HINGE_FOLD)
+    crease = np.full((sheet_hinges.shape[0], 5), -1, dtype=np.int64)
+    fold_rows = np.flatnonzero(~same_panel)
+    if fold_rows.size:  # creases between panels: named by their lattice end vertices
+        offs = np.cumsum([0] + [s_.panels.shape[0] for s_ in stack.sheets])
+        all_ij = np.concatenate([s_.panels for s_ in stack.sheets])
+        ta, tb = tri_of[fold_rows, 0], tri_of[fold_rows, 1]
+        layer = sheet_layer[ta]
+        pa = all_ij[offs[layer] + sheet_panel[ta]]
+        pb = all_ij[offs[layer] + sheet_panel[tb]]
+        a_crease = pa[:, 0] != pb[:, 0]
+        imax = np.maximum(pa[:, 0], pb[:, 0])
+        jmax = np.maximum(pa[:, 1], pb[:, 1])
+        crease[fold_rows] = np.where(
+            a_crease[:, None],
+            np.stack([layer, imax, pa[:, 1], imax, pa[:, 1] + 1], 1),
+            np.stack([layer, pa[:, 0], jmax, pa[:, 0] + 1, jmax], 1))
+
+    # link hinges: bending along the diagonal o-q, folding at o-p (lower) and r-q (upper)
+    lean = np.zeros((n_links, 3))
+    lean_sign = np.ones(n_links)
+    link_panels = np.zeros((n_links, 2, 4), dtype=np.int64)
+    if n_links:
+        for side in (0, 1):
+            for n_l in range(n_links):
+                layer = int(gaps[n_l] + side)
+                pn = panel_index[layer][(int(site_ij[n_l, 0]), int(site_ij[n_l, 1]))]
+                link_panels[n_l, side] = panel_corner_nodes[layer][pn]
+        lean = _lean_directions(stack, X0[link_panels[:, 0]], X0[o], X0[p])
+        _, y_ref = _frame(X0[link_panels[:, 0]], X0[o], X0[p])
+        lean_sign = np.sign(np.einsum("ni,ni->n", lean, y_ref))
+        nmax = X0.shape[0]
+        code = uniq[:, 0] * nmax + uniq[:, 1]
+        start = np.cumsum(cnt) - cnt
+
+        def panel_wing(a_: IntArray, b_: IntArray, sign: float) -> IntArray:
+            e = np.sort(np.stack([a_, b_], 1), axis=1)
+            u = np.searchsorted(code, e[:, 0] * nmax + e[:, 1])
+            ok = (u < code.size) & (code[np.minimum(u, code.size - 1)] == e[:, 0] * nmax
+                                    + e[:, 1])
+            ok &= cnt[np.minimum(u, code.size - 1)] == 2
+            if not ok.all():
+                bad = int(np.flatnonzero(~ok)[0])
+                raise ValueError(
+                    f"mesh: link {bad} hinge is not an interior edge of its panel "
+                    "(links too close to each other or to the panel edge)")
+            cand = wing.ravel()[np.stack([order[start[u]], order[start[u] + 1]], 1)]
+            mid = 0.5 * (X0[a_] + X0[b_])
+            side = sign * np.einsum("nki,ni->nk", X0[cand] - mid[:, None], lean)
+            return cand[np.arange(cand.shape[0]), np.argmax(side, axis=1)]
+
+        wl = panel_wing(o, p, -1.0)
+        wu = panel_wing(rr, q, 1.0)
+        link_hinges = np.concatenate([
+            np.stack([p, o, q, rr], 1),  # link bending on the diagonal o -> q
+            np.stack([q, o, p, wl], 1),  # lower folding hinge o -> p
+            np.stack([o, rr, q, wu], 1),  # upper folding hinge r -> q
+        ])
+        diag = np.linalg.norm(X0[q] - X0[o], axis=1)
+        wlen = np.linalg.norm(X0[p] - X0[o], axis=1)
+        k_link = np.concatenate([bend_stiffness(diag, link),
+                                 fold_stiffness(wlen, link, l_star_over_t),
+                                 fold_stiffness(wlen, link, l_star_over_t)])
+        kind_link = np.concatenate([np.full(n_links, HINGE_BEND), np.full(2 * n_links,
+                                                                          HINGE_LINK)])
+        link_hinge_ids = sheet_hinges.shape[0] + np.arange(3 * n_links).reshape(3, -1).T
+    else:
+        link_hinges = np.zeros((0, 4), np.int64)
+        k_link = np.zeros(0)
+        kind_link = np.zeros(0, np.int64)
+        link_hinge_ids = np.zeros((0, 3), np.int64)
+
+    hinges = np.concatenate([sheet_hinges, link_hinges])
+    model = BarHingeModel(
+        X0=X0, bars=bars, k_bar=k_bar, hinges=hinges,
+        k_hinge=np.concatenate([k_sheet, k_link]),
+        hinge_kind=np.concatenate([kind_sheet, kind_link]),
+    )
+    crease = np.concatenate([crease, np.full((link_hinges.shape[0], 5), -1, np.int64)])
+    tri_layer_all = np.concatenate([sheet_layer, np.full(link_tris.shape[0], -1)])
+    return StackMesh(model=model, stack=stack, theta=st.theta, refine=r,
+                     layer_vertex_ij=layer_vertex_ij, layer_vertex_nodes=layer_vertex_nodes,
+                     link_nodes=link_nodes, link_panels=link_panels, link_lean=lean,
+                     link_sign=lean_sign,
+                     link_hinges=link_hinge_ids, triangles=all_tris, tri_layer=tri_layer_all,
+                     crease=crease)
+
+
+def mesh_sheet(cell: MiuraCell, nx: int, ny: int, theta: float = 0.0,
+               sheet: Material = PAPERBOARD, refine: int = 1,
+               l_star_over_t: float = L_STAR_OVER_T) -> StackMesh:
+    """A single Miura sheet of ``nx`` x ``ny`` panels (``refine = 1``: the N4B5 model).
+
+    A 10 x 10-cell sheet is ``nx = ny = 20`` (441 nodes, 1323 DOF).
+    """
+    stack = Stack(cell, Link(np.pi / 3, cell.a), [Sheet.rect(nx, ny)])
+    return mesh_stack(stack, theta, sheet=sheet, refine=refine, l_star_over_t=l_star_over_t)
