@@ -58,6 +58,7 @@ class RunContext:
     quick: bool = False
     progress: bool = True
     out_dir: Path | None = None
+    figures: bool = True  # False inside sweeps: a pipeline may skip building figures
 
 
 @dataclass
@@ -81,7 +82,19 @@ def pipelines() -> dict[str, Any]:
 
 
 def get_pipeline(name: str) -> Any:
-    """Instantiate the pipeline registered under ``name``."""
+    """Instantiate the pipeline registered under ``name``.
+
+    ``name`` may also be ``"package.module:Class"`` for a pipeline that is not
+    registered as an entry point (a user's own, or a test's).
+    """
+    if ":" in name:
+        import importlib
+
+        mod, _, attr = name.partition(":")
+        try:
+            return getattr(importlib.import_module(mod), attr)()
+        except (ImportError, AttributeError) as exc:
+            raise CaseError(f"[case] pipeline = '{name}' cannot be imported: {exc}") from exc
     found = pipelines()
     if name not in found:
         import difflib
