@@ -1,0 +1,76 @@
+"""CLI: one line and exit 2 on bad input; run/list/export; no overwrite without --force."""
+
+import json
+from pathlib import Path
+
+import pytest
+import xarray as xr
+
+from origami_core.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+CASE = ROOT / "cases" / "basic_assembly.toml"
+
+
+def _bad_case(tmp_path, body):
+    p = tmp_path / "bad.toml"
+    p.write_text('[case]\nname = "bad"\npipeline = "kinematics"\n' + body)
+    return str(p)
+
+
+@pytest.mark.parametrize("body, message", [
+    ("[params]\ngama_deg = 60\n", "unknown key 'gama_deg' in [params]; did you mean 'gamma_deg'?"),
+    ("[params]\na = 'four'\n", "[params] a must be a number, got str 'four'"),
+    ("[params]\ngamma_deg = 95\n", "[params] gamma_deg = 95 deg is outside the allowed range (0, 90) deg"),
+    ("[params]\nn_theta = 2.5\n", "[params] n_theta must be an integer"),
+    ("[parms]\na = 1\n", "unknown key 'parms'"),
+])
+def test_bad_case_file_one_line_exit_2(tmp_path, capsys, body, message):
+    assert main(["run", _bad_case(tmp_path, body), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_missing_file_and_unknown_pipeline(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "nope.toml")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    p = tmp_path / "x.toml"
+    p.write_text('[case]\npipeline = "kinematic"\n')
+    assert main(["run", str(p)]) == 2
+    assert "did you mean 'kinematics'" in capsys.readouterr().err
+
+
+def test_run_writes_outputs_and_protects_them(tmp_path, capsys):
+    assert main(["run", str(CASE), "--out", str(tmp_path), "--quick", "--quiet"]) == 0
+    run = tmp_path / "basic_assembly"
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["classification"] == "flat-foldable" and summary["n_links"] == 8
+    ds = xr.open_dataset(run / "result.nc")
+    assert ds["beta_path"].attrs["units"] == "deg" and ds.attrs["case"] == "basic_assembly"
+    assert {p.name for p in (run / "figures").iterdir()} >= {
+        "beta_vs_theta.png", "classification_map.png", "packing_ratio_map.png",
+        "design_space.png"}
+    before = (run / "summary.json").stat().st_mtime_ns
+    assert main(["run", str(CASE), "--out", str(tmp_path), "--quick"]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert (run / "summary.json").stat().st_mtime_ns == before
+    assert main(["run", str(CASE), "--out", str(tmp_path), "--quick", "--force"]) == 0
+
+
+def test_list_and_export(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "kinematics" in out and "basic_assembly.toml" in out
+    fold = tmp_path / "b.fold"
+    assert main(["export", str(CASE), "--format", "fold", "-o", str(fold)]) == 0
+    doc = json.loads(fold.read_text())
+    assert len(doc["vertices_coords"]) == 24 + 32 and len(doc["file_frames"]) == 10
+    assert set(doc["edges_assignment"]) <= {"M", "V", "B", "F"}
+    vtk = tmp_path / "b.vtk"
+    assert main(["export", str(CASE), "--format", "vtk", "-o", str(vtk)]) == 0
+    import meshio
+
+    mesh = meshio.read(vtk)
+    assert mesh.points.shape == (56, 3) and mesh.cells[0].data.shape == (20, 4)
+    assert main(["export", str(CASE), "--format", "vtk", "-o", str(vtk)]) == 2
