@@ -13,25 +13,41 @@ __all__ = ["fig_beta_theta", "fig_classification_map", "fig_packing_map", "fig_d
 
 
 def fig_beta_theta(ds: xr.Dataset):
-    """beta vs theta for several eta (paper Fig. Kinematics(a))."""
+    """beta vs theta for several eta (paper Fig. Kinematics(a)), coloured by type as in
+    the paper: flat-foldable blue, self-locking gray, double-branch black (0, 180 deg)
+    and red (90 deg; its sway branch Path (i) is the vertical line at theta = 0)."""
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    cmap = plt.get_cmap("coolwarm")
-    etas = ds["eta_path"].values
-    for k, e in enumerate(etas):
-        beta = ds["beta_path"].isel(eta_path=k)
+    th = ds["theta"].values
+    seen = set()
+    for k, e in enumerate(ds["eta_path"].values):
+        beta = ds["beta_path"].isel(eta_path=k).values
         lock = float(ds["lock_path"].isel(eta_path=k))
-        th = ds["theta"].values
+        if np.isclose(e, 90.0):
+            kind, color = "double-branch, flat-foldable (90)", "tab:red"
+            ax.plot([0, 0], [0, 180], color=color, lw=2.5)
+            beta = np.where(th > 0, beta, 0.0)
+        elif np.isclose(e, 0.0) or np.isclose(e, 180.0):
+            kind, color = "double-branch, self-locking (0, 180)", "k"
+            ax.plot([0, 0], [0, 180], color=color, lw=1.0, ls="--")
+        elif lock < 90.0:
+            kind, color = "self-locking", "0.6"
+        else:
+            kind, color = "flat-foldable", "tab:blue"
         keep = th <= lock + 1e-12
-        ax.plot(th[keep], beta.values[keep], color=cmap(k / max(len(etas) - 1, 1)),
-                label=f"{e:g}")
+        ax.plot(th[keep], beta[keep], color=color, label=None if kind in seen else kind)
+        seen.add(kind)
         if lock < 90.0:
-            ax.plot(th[keep][-1], beta.values[keep][-1], "kx", ms=5)
+            ax.plot(th[keep][-1], beta[keep][-1], "x", color="k", ms=5)
+        if 0 < e < 180 and not np.isclose(e, 90.0):
+            at = -1 if lock < 90.0 else len(th[keep]) // 3  # flat paths all end at (90, 0)
+            ax.annotate(f"{e:g}", (th[keep][at], beta[keep][at]), fontsize=6,
+                        xytext=(2, 0), textcoords="offset points")
     ax.set_xlabel("fold angle theta [deg]")
     ax.set_ylabel("link rotation angle beta [deg]")
-    ax.set_title("Rigid folding paths (x: self-locking contact)")
-    ax.set_xlim(0, 90)
+    ax.set_title("Rigid folding paths, labels: eta [deg] (x: contact)")
+    ax.set_xlim(-1, 91)
     ax.set_ylim(0, 180)
-    ax.legend(title="eta [deg]", fontsize=7, ncol=2)
+    ax.legend(fontsize=7, loc="upper right")
     return fig
 
 
