@@ -42,7 +42,7 @@ from .mesh import StackMesh, mesh_stack
 from .model import HINGE_FOLD
 from .solvers import factorize
 
-__all__ = ["locked_stiffness", "LockedStiffness", "SUPPORTS", "LOCKS", "DEFAULTS",
+__all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS", "LOCKS", "DEFAULTS",
            "polar_stiffness", "isotropic_point", "locked_setup"]
 
 Array = NDArray[np.float64]
@@ -60,7 +60,7 @@ LOCKS = {
     "all": "all",
     "none": [],
 }
-DEFAULTS = dict(theta_deg=45.0, supports="axis", locks="a_line", lock_factor=1e4,
+DEFAULTS = dict(theta_deg=45.0, supports="axis", locks="a_line", lock_factor=1e6,
                 u=(1 / 3, 2 / 3), v=0.5, refine=1)
 
 
@@ -142,7 +142,7 @@ def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float
 
 
 def locked_compliance(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
-                      lock_factor: float = 1e4) -> Array:
+                      lock_factor: float = DEFAULTS["lock_factor"]) -> Array:
     """Compliance matrix (3, 3) [m/N] of the loaded top-layer nodes (see LockedStiffness)."""
     free, k, nodes = locked_setup(mesh, supports, locks, lock_factor)
     model = mesh.model.with_hinge_stiffness(k)
@@ -224,3 +224,16 @@ def isotropic_point(eta: Array, K_x: Array, K_y: Array,
                          f"({np.rad2deg(window[0]):g}, {np.rad2deg(window[1]):g}) deg")
     k = int(np.flatnonzero(inside)[0])
     return IsotropicPoint(eta=float(cross[k]), K=float(Kc[k]), crossings=cross, crossing_K=Kc)
+
+
+def eta_sweep(cell: MiuraCell, eta: Array, theta: float, d: float, w: float = 0.01,
+              t: float = 0.6e-3, **kw) -> Array:
+    """Compliance matrices (n_eta, 3, 3) [m/N] of the locked basic assembly over ``eta`` [rad].
+
+    Each eta is a new mesh (the link hinges move); every mesh is assembled
+    vectorised and factorised once for its three load cases.  ``kw`` go to
+    :func:`locked_stiffness` (supports, locks, lock_factor, u, v, sheet, ...).
+    """
+    eta = np.atleast_1d(np.asarray(eta, dtype=float))
+    return np.array([locked_stiffness(cell, Link(float(e), d, w, t), theta, **kw).compliance
+                     for e in eta])

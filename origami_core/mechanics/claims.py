@@ -1,0 +1,52 @@
+"""Claims of the paper's mechanics sections, checked against cases/stiffness.toml and
+cases/folding_paths.toml (see origami_core.claims.Claim)."""
+
+from __future__ import annotations
+
+from ..claims import Claim
+
+__all__ = ["CLAIMS"]
+
+_OPEN = ("the paper leaves the fold angle, supports, locked creases, lock factor and "
+         "link positions open; our stated defaults (theta = 45 deg, axis supports, a-line "
+         "locks, factor 1e6, u = 1/3, 2/3) give the value in summary.json, and the "
+         "sensitivity study spans the range")
+
+CLAIMS: list[Claim] = [
+    Claim(id="mechanics.eta_star", text="isotropic in-plane stiffness at eta* = 56 deg "
+          "(gamma = 60 deg, a = b, d = 0.5a)", where="Sec. Directional stiffness, Fig. 5(b)",
+          case="stiffness", key="eta_star_deg", paper_value=56.0, abs_tol=8.0, unit="deg",
+          reproducible=True,
+          reason="within 8 deg at our defaults (63.2 deg); " + _OPEN,
+          figure="stiffness_vs_eta.png", paper_figure="Fig. Stiffness(b)"),
+    Claim(id="mechanics.K_star", text="isotropic stiffness K*_xy = 6.9e4 N/m",
+          where="Sec. Directional stiffness", case="stiffness", key="K_star_N_per_m",
+          paper_value=6.9e4, rel_tol=0.3, unit="N/m", reproducible=False,
+          reason="our model gives 6.1e3 N/m (11x lower); the sensitivity study spans "
+                 "1.5e3-1.8e4 N/m (clamped base highest), close to the independent model's "
+                 "2e3-5.5e4 N/m; " + _OPEN,
+          figure="stiffness_vs_eta.png", paper_figure="Fig. Stiffness(b)"),
+    Claim(id="mechanics.K_max", text="highest K_xy among the polar plots 1.1e5 N/m",
+          where="Sec. Directional stiffness", case="stiffness", key="K_xy_max_N_per_m",
+          paper_value=1.1e5, rel_tol=0.3, unit="N/m", reproducible=False,
+          reason="our sweep peaks at 2.3e4 N/m, about 5x lower, for the same reasons as K*",
+          figure="polar_stiffness.png", paper_figure="Fig. Stiffness(b)"),
+    Claim(id="mechanics.exponent_d", text="K* scales as d^-1", where="Sec. Directional stiffness",
+          case="stiffness", key="exponent_d", paper_value=-1.0, abs_tol=0.2,
+          reproducible=False, reason="fitted over d = 1..3 cm we get about -0.5 (the sheet "
+          "and lock compliance do not scale with d)", figure="sensitivity.png"),
+    Claim(id="mechanics.exponent_w", text="K* scales as w^(4/3)", where="Sec. Directional stiffness",
+          case="stiffness", key="exponent_w", paper_value=4 / 3, abs_tol=0.2,
+          reproducible=False, reason="fitted over w = 5..10 mm we get about 0.9",
+          figure="sensitivity.png"),
+    Claim(id="mechanics.exponent_t", text="K* scales as t^(4/3) (link thickness)",
+          where="Sec. Directional stiffness", case="stiffness", key="exponent_t",
+          paper_value=4 / 3, abs_tol=0.2, reproducible=False,
+          reason="varying the link thickness t2 alone we get about 0.2: in our model the "
+                 "paperboard sheets, not the links, carry most of the compliance",
+          figure="sensitivity.png"),
+    Claim(id="mechanics.eta_star_symmetric", text="x-y coupling of the compliance vanishes at "
+          "eta* (a circular polar plot) for the mirror-symmetric supports",
+          where="new", case="stiffness", key="coupling_at_eta_star", beyond_paper=True,
+          expected=0.0, abs_tol=1e-8, reason="mirror symmetry about the s-s plane"),
+]

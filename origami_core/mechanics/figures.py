@@ -1,0 +1,90 @@
+"""Figures of the mechanics pipelines (matplotlib, Agg); one function per figure."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["stiffness_vs_eta", "polar", "eta_star_gamma", "sensitivity", "folding_paths",
+           "load_displacement"]
+
+
+def stiffness_vs_eta(ds, eta_star: float, K_star: float):
+    """K_x, K_y, K_z versus eta (the paper's Fig. Stiffness(b), left)."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k, c in (("K_x", "C0"), ("K_y", "C1"), ("K_z", "C2")):
+        ax.semilogy(ds.eta, ds[k], c, label=k)
+    ax.plot(np.rad2deg(eta_star), K_star, "ko", label=f"eta* = {np.rad2deg(eta_star):.1f} deg")
+    ax.set(xlabel="link orientation eta [deg]", ylabel="stiffness [N/m]",
+           title=f"Locked basic assembly, theta = {ds.attrs.get('theta_deg', 0):.0f} deg")
+    ax.legend()
+    ax.grid(True, which="both", alpha=0.3)
+    return fig
+
+
+def polar(ds, eta_star: float):
+    """Polar in-plane stiffness K_xy(phi) for several eta (Fig. Stiffness(b), right)."""
+    fig = plt.figure(figsize=(5, 5))
+    ax = fig.add_subplot(projection="polar")
+    phi = np.deg2rad(ds.phi.values)
+    for e in ds.eta_polar.values:
+        lw = 2.5 if abs(e - np.rad2deg(eta_star)) < 1e-6 else 1.0
+        ax.plot(phi, ds.K_xy.sel(eta_polar=e), lw=lw, label=f"eta = {e:.1f} deg")
+    ax.set_title("K_xy [N/m] by in-plane load direction")
+    ax.legend(loc="lower left", bbox_to_anchor=(0.9, -0.1), fontsize=8)
+    return fig
+
+
+def eta_star_gamma(ds):
+    """eta* and K* versus the sector angle gamma (Fig. Stiffness(c))."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(ds.gamma, ds.eta_star_gamma, "o-", label="eta*")
+    ax.plot(ds.gamma, 2 * ds.gamma - 90, "k--", lw=0.8, label="2 gamma - 90 (flat-foldable edge)")
+    ax.set(xlabel="sector angle gamma [deg]", ylabel="eta* [deg]", title="Isotropic design")
+    ax2 = ax.twinx()
+    ax2.semilogy(ds.gamma, ds.K_star_gamma, "s-", color="C3", label="K*")
+    ax2.set_ylabel("K* [N/m]", color="C3")
+    ax.legend(loc="upper left")
+    return fig
+
+
+def sensitivity(ds, eta_paper: float, K_paper: float):
+    """eta* and K* of every sensitivity run against the paper's point."""
+    fig, ax = plt.subplots(figsize=(7, 5))
+    runs = [str(r) for r in ds.run.values]
+    for r, e, k in zip(runs, ds.sens_eta_star.values, ds.sens_K_star.values, strict=True):
+        if np.isfinite(e) and np.isfinite(k):
+            ax.semilogy(e, k, "o")
+            ax.annotate(r, (e, k), fontsize=6)
+    ax.semilogy(eta_paper, K_paper, "k*", ms=14, label="paper")
+    ax.set(xlabel="eta* [deg]", ylabel="K* [N/m]", title="Sensitivity of eta*, K* to open choices")
+    ax.legend()
+    ax.grid(True, which="both", alpha=0.3)
+    return fig
+
+
+def folding_paths(ds):
+    """Elastic beta(theta) against the rigid path (Fig. FoldingPaths (i))."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for n, path in enumerate(ds.path.values):
+        th, b, br = (ds[v].sel(path=path) for v in ("theta", "beta", "beta_rigid"))
+        ax.plot(th, b, "-", color=f"C{n}", label=f"{path} elastic")
+        ax.plot(th, br, ":", color=f"C{n}")
+    ax.set(xlabel="fold angle theta [deg]", ylabel="link angle beta [deg]",
+           title="Elastic (solid) and rigid (dotted) folding paths")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def load_displacement(ds):
+    """Folding force per node versus Delta (Fig. FoldingPaths (ii))."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for path in ds.path.values:
+        ax.plot(1e3 * ds.delta.sel(path=path), ds.load.sel(path=path), label=str(path))
+    ax.set(xlabel="Delta along -x [mm]", ylabel="force per load node [N]",
+           title="Load-displacement of the folding paths")
+    ax.legend(fontsize=7)
+    return fig

@@ -1,0 +1,331 @@
+"""Pipelines of the bar-and-hinge mechanics: ``folding_paths`` and ``stiffness``."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from ..cases import param
+from ..geometry import Link, MiuraCell
+from ..runner import PipelineResult, RunContext
+from .materials import Material
+
+__all__ = ["StiffnessParams", "Stiffness", "FoldingPathsParams", "FoldingPaths"]
+
+PAPER_ETA_STAR_DEG = 56.0  # Sec. "Directional stiffness", Fig. Stiffness(b)
+PAPER_K_STAR = 6.9e4  # N/m, same place
+PAPER_K_MAX = 1.1e5  # N/m, "the highest K_xy among all polar plots"
+
+
+@dataclass(frozen=True)
+class StiffnessParams:
+    a: float = param(0.04, "Miura panel side a", unit="m", lo=0.0, lo_open=True)
+    b: float = param(0.04, "Miura panel side b", unit="m", lo=0.0, lo_open=True)
+    gamma: float = param(np.deg2rad(60), "sector angle", angle=True, lo=0, hi=90,
+                         lo_open=True, hi_open=True)
+    d: float = param(0.02, "link length = sheet spacing", unit="m", lo=0.0, lo_open=True)
+    w: float = param(0.01, "link width", unit="m", lo=0.0, lo_open=True)
+    t: float = param(0.6e-3, "link thickness t2", unit="m", lo=0.0, lo_open=True)
+    t1: float = param(0.8e-3, "sheet thickness", unit="m", lo=0.0, lo_open=True)
+    E1: float = param(1.5e9, "sheet Young's modulus", unit="Pa", lo=0.0, lo_open=True)
+    E2: float = param(4.0e9, "link Young's modulus", unit="Pa", lo=0.0, lo_open=True)
+    nu: float = param(0.3, "Poisson's ratio of both materials", lo=-1.0, hi=0.5,
+                      lo_open=True, hi_open=True)
+    theta: float = param(np.deg2rad(45.0), "fold angle of the locked deployed state",
+                         angle=True, lo=0, hi=90, lo_open=True, hi_open=True)
+    supports: str = param("axis", "six base constraints",
+                          choices=("axis", "edge", "corner", "clamped"))
+    locks: str = param("a_line", "locked bottom creases",
+                       choices=("a_line", "mixed_j1", "mixed_j2", "all", "none"))
+    lock_factor: float = param(1e6, "K_F multiplier of locked creases", lo=1.0)
+    u1: float = param(1 / 3, "panel-local u of the first link on a panel", lo=0.0, hi=1.0)
+    u2: float = param(2 / 3, "panel-local u of the second link on a panel", lo=0.0, hi=1.0)
+    v: float = param(0.5, "panel-local v of the links", lo=0.0, hi=1.0)
+    n_eta: int = param(181, "eta samples over [0, 180] deg", lo=3)
+    polar_eta: tuple[float, ...] = param(
+        tuple(np.deg2rad([30.0, 56.0, 90.0, 120.0, 150.0]).tolist()),
+        "eta of the polar plots (the computed eta* is added)", angle=True, lo=0, hi=180)
+    gammas: tuple[float, ...] = param(
+        tuple(np.deg2rad([40.0, 45.0, 50.0, 55.0, 60.0, 65.0, 70.0]).tolist()),
+        "sector angles of the eta*(gamma) study", angle=True, lo=0, hi=90,
+        lo_open=True, hi_open=True)
+    search_step: float = param(np.deg2rad(1.0), "eta step of the eta* searches", angle=True,
+                               lo=0, hi=10, lo_open=True)
+    sens_theta: tuple[float, ...] = param(
+        tuple(np.deg2rad([15.0, 30.0, 45.0, 54.0, 60.0, 75.0]).tolist()),
+        "fold angles of the sensitivity study", angle=True, lo=0, hi=90, lo_open=True,
+        hi_open=True)
+    sens_lock_factor: tuple[float, ...] = param((1e2, 1e3, 1e4, 1e6, 1e8),
+                                                "lock factors of the sensitivity study", lo=1.0)
+    sens_u1: tuple[float, ...] = param((0.25, 1 / 3), "u1 (u2 = 1 - u1) of the sensitivity study",
+                                       lo=0.0, hi=0.5)
+    scale_factors: tuple[float, ...] = param((0.5, 0.75, 1.0, 1.5),
+                                             "factors on d, w, t for the K* exponents",
+                                             lo=0.0, lo_open=True)
+    sensitivity: bool = param(True, "run the sensitivity and scaling studies")
+
+
+class Stiffness:
+    name = "stiffness"
+    description = "locked-state linear stiffness K_x, K_y, K_z vs eta, eta*, K*, sensitivity"
+    Params = StiffnessParams
+
+    def run(self, p: StiffnessParams, ctx: RunContext) -> PipelineResult:
+        from . import figures
+        from .stiffness import eta_sweep, isotropic_point, polar_stiffness
+
+        t0 = time.perf_counter()
+        quick = ctx.quick
+        cell = MiuraCell(p.a, p.b, p.gamma)
+        sheet = Material(p.E1, p.nu, p.t1)
+        base = dict(supports=p.supports, locks=p.locks, lock_factor=p.lock_factor,
+                    u=(p.u1, p.u2), v=p.v, sheet=sheet)
+        n_eta = min(p.n_eta, 37) if quick else p.n_eta
+        eta = np.linspace(0.0, np.pi, n_eta)
+
+        def lmat(t: float) -> Material:
+            return Material(p.E2, p.nu, t)
+
+        C = eta_sweep(cell, eta, p.theta, p.d, p.w, p.t, link_material=lmat(p.t), **base)
+        K = 1.0 / np.einsum("nii->ni", C)
+        step = np.deg2rad(3.0) if quick else p.search_step
+        search = np.arange(step, np.pi / 2 + 1e-12, step)
+
+        def star(cell_=cell, theta=p.theta, d=p.d, w=p.w, t=p.t, **over):
+            kw = {**base, **over}
+            try:  # a choice with no crossing, or links that do not fit, gives NaN (reported)
+                Cs = eta_sweep(cell_, search, theta, d, w, t, link_material=lmat(t), **kw)
+                ip = isotropic_point(search, 1 / Cs[:, 0, 0], 1 / Cs[:, 1, 1])
+            except ValueError:
+                return np.nan, np.nan
+            return ip.eta, ip.K
+
+        ip = isotropic_point(eta, K[:, 0], K[:, 1])
+        eta_star, K_star = star()  # refined on the search grid
+        C_star = eta_sweep(cell, [eta_star], p.theta, p.d, p.w, p.t, link_material=lmat(p.t),
+                           **base)[0]
+        phi = np.linspace(0.0, 2 * np.pi, 73)
+        polar_eta = np.array(sorted(set(np.round(list(p.polar_eta) + [eta_star], 12))))
+        Cp = eta_sweep(cell, polar_eta, p.theta, p.d, p.w, p.t, link_material=lmat(p.t), **base)
+        Kxy = polar_stiffness(Cp, phi)
+        Kxy_all = polar_stiffness(C, phi)
+        coupling = abs(0.5 * (C_star[0, 1] + C_star[1, 0])) / np.sqrt(C_star[0, 0] * C_star[1, 1])
+
+        gammas = np.array(p.gammas[::3] if quick else p.gammas)
+        gs = [star(cell_=MiuraCell(p.a, p.b, float(g))) for g in gammas]
+        eta_g = np.array([s[0] for s in gs])
+        K_g = np.array([s[1] for s in gs])
+
+        sens_rows: list[tuple[str, str, float, float]] = []
+        exps = {}
+        if p.sensitivity:
+            thetas = p.sens_theta[::2] if quick else p.sens_theta
+            for th in thetas:
+                sens_rows.append(("theta_deg", f"{np.rad2deg(th):g}", *star(theta=th)))
+            for s in (("axis", "clamped") if quick else ("axis", "edge", "corner", "clamped")):
+                sens_rows.append(("supports", s, *star(supports=s)))
+            for lk in (("a_line", "all") if quick else ("a_line", "mixed_j1", "mixed_j2", "all",
+                                                        "none")):
+                sens_rows.append(("locks", lk, *star(locks=lk)))
+            for lf in (p.sens_lock_factor[::2] if quick else p.sens_lock_factor):
+                sens_rows.append(("lock_factor", f"{lf:g}", *star(lock_factor=lf)))
+            for u1 in p.sens_u1:
+                sens_rows.append(("u1", f"{u1:.3g}", *star(u=(u1, 1 - u1))))
+            facs = np.array(p.scale_factors)
+            for name in ("d", "w", "t"):
+                vals = {"d": p.d, "w": p.w, "t": p.t}[name] * facs
+                ks = np.array([star(**{name: float(v)})[1] for v in vals])
+                ok = np.isfinite(ks)
+                exps[name] = (float(np.polyfit(np.log(vals[ok]), np.log(ks[ok]), 1)[0])
+                              if ok.sum() >= 2 else float("nan"))
+                for v, kk in zip(vals, ks, strict=True):
+                    sens_rows.append((f"scale_{name}", f"{v:g}", np.nan, kk))
+
+        ds = xr.Dataset(
+            {
+                "K_x": ("eta", K[:, 0], dict(units="N/m", long_name="stiffness along x")),
+                "K_y": ("eta", K[:, 1], dict(units="N/m", long_name="stiffness along y")),
+                "K_z": ("eta", K[:, 2], dict(units="N/m", long_name="stiffness along z")),
+                "compliance": (("eta", "axis", "load"), C,
+                               dict(units="m/N", long_name="mean top-node displacement per N")),
+                "K_xy": (("eta_polar", "phi"), Kxy,
+                         dict(units="N/m", long_name="in-plane stiffness by load direction")),
+                "eta_star_gamma": ("gamma", np.rad2deg(eta_g),
+                                   dict(units="deg", long_name="isotropic link orientation")),
+                "K_star_gamma": ("gamma", K_g, dict(units="N/m",
+                                                    long_name="isotropic in-plane stiffness")),
+            },
+            coords={
+                "eta": ("eta", np.rad2deg(eta), dict(units="deg", long_name="link orientation")),
+                "axis": ["x", "y", "z"], "load": ["x", "y", "z"],
+                "eta_polar": ("eta_polar", np.rad2deg(polar_eta), dict(units="deg")),
+                "phi": ("phi", np.rad2deg(phi), dict(units="deg", long_name="load direction")),
+                "gamma": ("gamma", np.rad2deg(gammas), dict(units="deg")),
+            },
+        )
+        if sens_rows:
+            ds["sens_eta_star"] = ("run", np.rad2deg([r[2] for r in sens_rows]),
+                                   dict(units="deg", long_name="eta* of the sensitivity run"))
+            ds["sens_K_star"] = ("run", np.array([r[3] for r in sens_rows]),
+                                 dict(units="N/m", long_name="K* of the sensitivity run"))
+            ds = ds.assign_coords(run=[f"{r[0]}={r[1]}" for r in sens_rows])
+        wall = time.perf_counter() - t0
+        ds.attrs.update(solver="sparse LU (SuperLU), one factorisation per eta, 3 load cases",
+                        mesh_nodes=56, wall_s=wall, theta_deg=float(np.rad2deg(p.theta)),
+                        supports=p.supports, locks=p.locks, lock_factor=p.lock_factor)
+
+        finite = [r for r in sens_rows if np.isfinite(r[2]) and np.isfinite(r[3])]
+        closest_eta = min(finite, key=lambda r: abs(np.rad2deg(r[2]) - PAPER_ETA_STAR_DEG),
+                          default=None)
+        closest_K = min(finite, key=lambda r: abs(np.log(r[3] / PAPER_K_STAR)), default=None)
+        summary = {
+            "eta_star_deg": float(np.rad2deg(eta_star)),
+            "K_star_N_per_m": float(K_star),
+            "eta_star_coarse_deg": float(np.rad2deg(ip.eta)),
+            "eta_crossings_deg": np.rad2deg(ip.crossings).tolist(),
+            "K_xy_max_N_per_m": float(np.nanmax(Kxy_all)),
+            "K_z_min_N_per_m": float(K[:, 2].min()),
+            "Kz_over_Kxy_min": float(np.min(K[:, 2] / K[:, :2].max(axis=1))),
+            "coupling_at_eta_star": float(coupling),
+            "paper_eta_star_deg": PAPER_ETA_STAR_DEG,
+            "paper_K_star_N_per_m": PAPER_K_STAR,
+            "K_star_over_paper": float(K_star / PAPER_K_STAR),
+            "eta_star_gamma_deg": dict(zip(np.rad2deg(gammas).round(6).tolist(),
+                                           np.rad2deg(eta_g).tolist(), strict=True)),
+            "K_star_gamma_N_per_m": dict(zip(np.rad2deg(gammas).round(6).tolist(),
+                                             K_g.tolist(), strict=True)),
+            "exponent_d": exps.get("d"), "exponent_w": exps.get("w"),
+            "exponent_t": exps.get("t"),
+            "sensitivity": {f"{r[0]}={r[1]}": {"eta_star_deg": float(np.rad2deg(r[2])),
+                                               "K_star_N_per_m": float(r[3])}
+                            for r in sens_rows},
+            "closest_eta_star": None if closest_eta is None else
+            f"{closest_eta[0]}={closest_eta[1]}: {np.rad2deg(closest_eta[2]):.2f} deg",
+            "closest_K_star": None if closest_K is None else
+            f"{closest_K[0]}={closest_K[1]}: {closest_K[3]:.3g} N/m",
+            "wall_s_pipeline": wall,
+        }
+        figs = {
+            "stiffness_vs_eta": figures.stiffness_vs_eta(ds, eta_star, K_star),
+            "polar_stiffness": figures.polar(ds, eta_star),
+            "eta_star_gamma": figures.eta_star_gamma(ds),
+        }
+        if sens_rows:
+            figs["sensitivity"] = figures.sensitivity(ds, PAPER_ETA_STAR_DEG, PAPER_K_STAR)
+        return PipelineResult(dataset=ds, summary=summary, figures=figs)
+
+
+@dataclass(frozen=True)
+class FoldingPathsParams:
+    a: float = param(0.04, "Miura panel side a", unit="m", lo=0.0, lo_open=True)
+    b: float = param(0.04, "Miura panel side b", unit="m", lo=0.0, lo_open=True)
+    gamma: float = param(np.deg2rad(60), "sector angle", angle=True, lo=0, hi=90,
+                         lo_open=True, hi_open=True)
+    d: float = param(0.02, "link length = sheet spacing", unit="m", lo=0.0, lo_open=True)
+    w: float = param(0.01, "link width", unit="m", lo=0.0, lo_open=True)
+    t: float = param(0.6e-3, "link thickness t2", unit="m", lo=0.0, lo_open=True)
+    t1: float = param(0.8e-3, "sheet thickness", unit="m", lo=0.0, lo_open=True)
+    E1: float = param(1.5e9, "sheet Young's modulus E0 of the sheets", unit="Pa", lo=0.0,
+                      lo_open=True)
+    E2: float = param(4.0e9, "link Young's modulus", unit="Pa", lo=0.0, lo_open=True)
+    nu: float = param(0.3, "Poisson's ratio", lo=-1.0, hi=0.5, lo_open=True, hi_open=True)
+    etas: tuple[float, ...] = param(tuple(np.deg2rad([60.0, 120.0, 90.0]).tolist()),
+                                    "link orientations of the paths", angle=True, lo=0, hi=180)
+    E_factors: tuple[float, ...] = param((0.5, 0.8, 1.0, 1.5, 2.0),
+                                         "E/E0 of the eta = 90 deg study", lo=0.0, lo_open=True)
+    E_scaled: str = param("sheets", "which modulus the E study scales",
+                          choices=("sheets", "links", "both"))
+    n_steps: int = param(200, "MGDCM increments per path", lo=1)
+    lam0: float = param(0.2, "initial load factor (paper: 0.2)", lo=0.0, lo_open=True)
+    theta_max: float = param(np.deg2rad(80.0), "stop a path at this fold angle", angle=True,
+                             lo=0, hi=90, lo_open=True)
+    supports: str = param("spread", "three support nodes", choices=("edge", "spread"))
+    perturb: str = param("edges_both", "perturbation nodes",
+                         choices=("edges_both", "edges_bottom", "centre_both", "centre_bottom"))
+
+
+class FoldingPaths:
+    name = "folding_paths"
+    description = "elastic folding paths (MGDCM) vs the rigid paths for eta = 60, 120, 90 deg"
+    Params = FoldingPathsParams
+
+    def run(self, p: FoldingPathsParams, ctx: RunContext) -> PipelineResult:
+        from . import figures
+        from .folding import fold_path, folding_setup
+        from ..stack import Stack
+
+        t0 = time.perf_counter()
+        cell = MiuraCell(p.a, p.b, p.gamma)
+        n_steps = min(p.n_steps, 40) if ctx.quick else p.n_steps
+        sheet0 = Material(p.E1, p.nu, p.t1)
+        link0 = Material(p.E2, p.nu, p.t)
+        runs = []
+        for eta in p.etas:
+            st = Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t))
+            setup = folding_setup(st, sheet=sheet0, link=link0, supports=p.supports,
+                                  perturb=p.perturb)
+            fp = fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
+            runs.append((f"eta={np.rad2deg(eta):g}", float(eta), 1.0, fp))
+        e90 = [e for e in p.etas if abs(e - np.pi / 2) < 1e-9]
+        if e90:
+            st = Stack.basic_assembly(cell, Link(np.pi / 2, p.d, p.w, p.t))
+            for f in (p.E_factors[::2] if ctx.quick else p.E_factors):
+                if f == 1.0:
+                    continue
+                sm = sheet0.scaled(f) if p.E_scaled in ("sheets", "both") else sheet0
+                lm = link0.scaled(f) if p.E_scaled in ("links", "both") else link0
+                setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
+                                      perturb=p.perturb)
+                fp = fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
+                runs.append((f"eta=90,E={f:g}E0", np.pi / 2, f, fp))
+        n = max(len(r[3].theta) for r in runs)
+
+        def pad(a):
+            out = np.full(n, np.nan)
+            out[: len(a)] = a
+            return out
+
+        ds = xr.Dataset(
+            {
+                "theta": (("path", "step"), np.rad2deg([pad(r[3].theta) for r in runs]),
+                          dict(units="deg", long_name="fold angle of the bottom sheet")),
+                "beta": (("path", "step"), np.rad2deg([pad(r[3].beta) for r in runs]),
+                         dict(units="deg", long_name="mean link rotation angle")),
+                "beta_rigid": (("path", "step"), np.rad2deg([pad(r[3].beta_rigid) for r in runs]),
+                               dict(units="deg", long_name="rigid-path beta at that theta")),
+                "beta_spread": (("path", "step"),
+                                np.rad2deg([pad(r[3].beta_spread) for r in runs]),
+                                dict(units="deg", long_name="max - min beta over the links")),
+                "load": (("path", "step"), [pad(r[3].lam) for r in runs],
+                         dict(units="N", long_name="folding force per load node")),
+                "delta": (("path", "step"), [pad(r[3].delta) for r in runs],
+                          dict(units="m", long_name="mean displacement along -x")),
+                "iterations": (("path", "step"),
+                               [pad(r[3].path.iterations.astype(float)) for r in runs],
+                               dict(units="1", long_name="MGDCM iterations")),
+            },
+            coords={"path": [r[0] for r in runs], "step": np.arange(n),
+                    "eta": ("path", [np.rad2deg(r[1]) for r in runs], dict(units="deg")),
+                    "E_factor": ("path", [r[2] for r in runs])},
+        )
+        wall = time.perf_counter() - t0
+        ds.attrs.update(solver="MGDCM", wall_s=wall, supports=p.supports, perturb=p.perturb,
+                        messages="; ".join(f"{r[0]}: {r[3].path.message}" for r in runs))
+        summary: dict = {"wall_s_pipeline": wall}
+        for name, eta, f, fp in runs:
+            key = name.replace("=", "").replace(",", "_")
+            dev = np.abs(fp.beta - fp.beta_rigid)
+            summary[f"{key}_max_beta_dev_deg"] = float(np.rad2deg(dev.max()))
+            summary[f"{key}_theta_end_deg"] = float(np.rad2deg(fp.theta[-1]))
+            summary[f"{key}_converged"] = bool(fp.path.converged)
+            summary[f"{key}_increments"] = fp.path.n_increments
+            summary[f"{key}_wall_s"] = fp.path.wall_s
+            if abs(eta - np.pi / 2) < 1e-9:
+                summary[f"{key}_corner_deg"] = float(np.rad2deg(
+                    np.max(np.minimum(fp.theta, np.abs(fp.beta)))))
+        figs = {"folding_paths": figures.folding_paths(ds),
+                "load_displacement": figures.load_displacement(ds)}
+        return PipelineResult(dataset=ds, summary=summary, figures=figs)
