@@ -216,7 +216,7 @@ def sway_branches(cell: MiuraCell, link: Link, theta: ArrayLike | None = None,
 
 # ----------------------------------------------------------------- classification
 
-def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: int = 721,
+def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: int = 361,
                        iters: int = 60) -> Array:
     """Fold angle [rad] of first panel contact, broadcast over ``eta`` and ``d``.
 
