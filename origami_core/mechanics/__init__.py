@@ -12,6 +12,8 @@ from .materials import MYLAR, PAPERBOARD, Material
 from .mesh import StackMesh, mesh_sheet, mesh_stack
 from .model import BarHingeModel
 from .solvers import ConvergenceError, SingularStiffnessError, mgdcm, newton
+from .stiffness import LockedStiffness, eta_sweep, isotropic_point, locked_stiffness
 
 __all__ = ["Material", "PAPERBOARD", "MYLAR", "BarHingeModel", "StackMesh", "mesh_stack",
-           "mesh_sheet", "mgdcm", "newton", "ConvergenceError", "SingularStiffnessError"]
+           "mesh_sheet", "mgdcm", "newton", "ConvergenceError", "SingularStiffnessError",
+           "locked_stiffness", "LockedStiffness", "eta_sweep", "isotropic_point"]

@@ -253,9 +253,9 @@ class FoldingPaths:
     Params = FoldingPathsParams
 
     def run(self, p: FoldingPathsParams, ctx: RunContext) -> PipelineResult:
+        from ..stack import Stack
         from . import figures
         from .folding import fold_path, folding_setup
-        from ..stack import Stack
 
         t0 = time.perf_counter()
         cell = MiuraCell(p.a, p.b, p.gamma)

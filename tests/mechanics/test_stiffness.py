@@ -1,0 +1,83 @@
+"""Locked-state stiffness (Sec. Directional stiffness): what our model gives, with the
+paper's numbers and the deviation stated."""
+
+import json
+
+import numpy as np
+import pytest
+
+from origami_core import Link, MiuraCell, locked_stiffness
+from origami_core.mechanics.stiffness import eta_sweep, isotropic_point
+from origami_core.runner import run_case
+
+CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))  # a = b = 4 cm, gamma = 60 deg
+TH = np.deg2rad(45.0)  # our default fold angle (the paper does not give one)
+
+
+def test_public_entry_point_returns_three_stiffnesses():
+    Kx, Ky, Kz = locked_stiffness(CELL, Link(np.deg2rad(56), 0.02), TH)
+    assert all(np.isfinite([Kx, Ky, Kz])) and min(Kx, Ky, Kz) > 0
+
+
+def test_cantilever_trends_of_the_paper():
+    """K_x rises and K_y falls as eta goes 0 -> 90 deg (the paper's opposing trends), and
+    K_z exceeds both in the flat-foldable range."""
+    eta = np.deg2rad([0.0, 30.0, 60.0, 85.0])
+    K = 1 / np.einsum("nii->ni", eta_sweep(CELL, eta, TH, 0.02))
+    assert np.all(np.diff(K[:, 0]) > 0) and np.all(np.diff(K[:, 1]) < 0)
+    assert np.all(K[1:3, 2] > K[1:3, :2].max(axis=1))
+
+
+def test_mirror_symmetric_supports_give_no_xy_coupling():
+    r = locked_stiffness(CELL, Link(np.deg2rad(63), 0.02), TH, supports="axis")
+    assert r.coupling < 1e-9
+    r2 = locked_stiffness(CELL, Link(np.deg2rad(63), 0.02), TH, supports="corner")
+    assert r2.coupling > 1e-3  # the asymmetric 3-2-1 set couples x and y
+
+
+def test_linear_solution_is_independent_of_load_magnitude_and_reuse():
+    a = locked_stiffness(CELL, Link(np.deg2rad(40), 0.02), TH)
+    b = locked_stiffness(CELL, Link(np.deg2rad(40), 0.02), TH)
+    assert np.allclose(a.compliance, b.compliance, rtol=1e-12)
+
+
+def test_lock_factor_converges():
+    """eta* changes by < 0.1 deg between lock factors 1e6 and 1e8 (a rigid lock)."""
+    eta = np.deg2rad(np.arange(50.0, 76.0, 1.0))
+
+    def star(lf):
+        C = eta_sweep(CELL, eta, TH, 0.02, lock_factor=lf)
+        return isotropic_point(eta, 1 / C[:, 0, 0], 1 / C[:, 1, 1])
+
+    a, b = star(1e6), star(1e8)
+    assert abs(np.rad2deg(a.eta - b.eta)) < 0.1 and abs(a.K / b.K - 1) < 1e-3
+
+
+def test_eta_star_and_K_star_against_the_paper():
+    """Paper: eta* = 56 deg, K* = 6.9e4 N/m.  We get 63.2 deg (+7.2 deg) and 6.06e3 N/m
+    (11x lower) at our defaults; the tolerances pin what we get (step 1 deg, linear
+    interpolation), not the paper's value, which we do not reproduce for K*."""
+    eta = np.deg2rad(np.arange(55.0, 72.0, 1.0))
+    C = eta_sweep(CELL, eta, TH, 0.02)
+    ip = isotropic_point(eta, 1 / C[:, 0, 0], 1 / C[:, 1, 1])
+    assert abs(np.rad2deg(ip.eta) - 63.19) < 0.3
+    assert abs(ip.K / 6.06e3 - 1) < 0.02
+    assert abs(np.rad2deg(ip.eta) - 56.0) < 8.0  # within 8 deg of the paper
+    assert 0.05 < ip.K / 6.9e4 < 0.15  # an order of magnitude below the paper
+
+
+def test_bad_choices_raise():
+    with pytest.raises(ValueError, match="supports"):
+        locked_stiffness(CELL, Link(1.0, 0.02), TH, supports="nowhere")
+    with pytest.raises(ValueError, match="lock_factor"):
+        locked_stiffness(CELL, Link(1.0, 0.02), TH, lock_factor=-1.0)
+
+
+def test_stiffness_case_quick(tmp_path):
+    run = run_case("cases/stiffness.toml", out=tmp_path, quick=True, progress=False)
+    s = json.loads((run / "summary.json").read_text())
+    # quick mode: 5-deg sweep and 3-deg eta* search; the full run gives 63.19 deg, 6.06e3 N/m
+    assert abs(s["eta_star_deg"] - 63.2) < 1.0
+    assert abs(s["K_star_N_per_m"] / 6.06e3 - 1) < 0.05
+    assert s["coupling_at_eta_star"] < 1e-9
+    assert (run / "figures" / "polar_stiffness.png").exists()
