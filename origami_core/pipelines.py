@@ -67,6 +67,9 @@ def flat_foldable_lower_edge(cell: MiuraCell, d: float, tol: float = 1e-10) -> f
     return hi
 
 
+_GRID_KEYS = ("a", "b", "gamma_deg", "eta_deg", "d")
+
+
 class Kinematics:
     name = "kinematics"
     description = "rigid folding paths, classification, packing ratio and design-space maps"
@@ -75,6 +78,48 @@ class Kinematics:
     def stack(self, p: KinematicsParams) -> Stack:
         cell = MiuraCell(p.a, p.b, p.gamma)
         return Stack.basic_assembly(cell, Link(p.eta, p.d, p.w, p.t))
+
+    def run_grid(self, p: KinematicsParams, grid: dict[str, list], ctx: RunContext
+                 ) -> xr.Dataset:
+        """Evaluate a [sweep] over a, b, gamma_deg, eta_deg, d at once.
+
+        Vectorised over eta and d; one pass per (a, b, gamma) cell.  Returns the
+        locking angle, the classification and the packing ratio of the case's
+        block on the full grid (dims in the order of the [sweep] table).
+        """
+        from .cases import CaseError
+
+        for key in grid:
+            if key not in _GRID_KEYS:
+                raise CaseError(f"[sweep] {key}: the kinematics grid sweeps only "
+                                f"{', '.join(_GRID_KEYS)}")
+        base = {"a": p.a, "b": p.b, "gamma_deg": np.rad2deg(p.gamma),
+                "eta_deg": np.rad2deg(p.eta), "d": p.d}
+        axes = {k: np.asarray(grid.get(k, [base[k]]), dtype=float) for k in _GRID_KEYS}
+        shape = tuple(len(v) for v in axes.values())
+        lock = np.empty(shape)
+        ratio = np.empty(shape)
+        eta = np.deg2rad(axes["eta_deg"])[:, None]
+        d = axes["d"][None, :]
+        for ia, a in enumerate(axes["a"]):
+            for ib, b in enumerate(axes["b"]):
+                for ig, g in enumerate(axes["gamma_deg"]):
+                    cell = MiuraCell(float(a), float(b), float(np.deg2rad(g)))
+                    lock[ia, ib, ig] = locking_angle_grid(cell, eta, d)
+                    ratio[ia, ib, ig] = packing_ratio_grid(
+                        cell, eta, d, m=p.block_m, n=p.block_n, n_layers=p.block_layers)[0]
+        dims = list(_GRID_KEYS)
+        ds = xr.Dataset(
+            {"locking_angle": (dims, np.rad2deg(lock),
+                               {"units": "deg", "long_name": "self-locking fold angle"}),
+             "flat_foldable": (dims, lock >= np.pi / 2, {"long_name": "flat-foldable"}),
+             "packing_ratio": (dims, ratio, {"units": "1",
+                                             "long_name": "packing ratio at 85 deg"})},
+            coords={k: (k, v, {"units": "deg" if k.endswith("_deg") else "m"})
+                    for k, v in axes.items()},
+        )
+        ds = ds.squeeze([k for k in _GRID_KEYS if k not in grid], drop=False)
+        return ds.transpose(*grid.keys())
 
     def run(self, p: KinematicsParams, ctx: RunContext) -> PipelineResult:
         from . import figures

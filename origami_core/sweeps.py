@@ -9,7 +9,8 @@
 
 Each key is a key of the pipeline's ``[params]`` (validated the same way).  A
 pipeline that can evaluate a whole grid at once provides
-``run_grid(params, grid, ctx) -> xarray.Dataset`` and is called once.
+``run_grid(params, grid, ctx) -> xarray.Dataset`` and is called once (the
+point-count limit then does not apply: there are no per-point runs).
 Otherwise every point is one run of the pipeline, executed in a local process
 pool (default) or on a dask.distributed cluster (``scheduler="tcp://..."``).
 
@@ -113,7 +114,8 @@ def run_sweep(case: Case, out: str | Path = "runs", *, force: bool = False, quic
     keys = list(grid)
     shape = tuple(len(grid[k]) for k in keys)
     n = int(np.prod(shape))
-    if n > MAX_POINTS_WITHOUT_YES and not yes:
+    vectorised = hasattr(pipe, "run_grid") and scheduler is None
+    if n > MAX_POINTS_WITHOUT_YES and not yes and not vectorised:
         raise CaseError(f"the sweep would run {n} points (> {MAX_POINTS_WITHOUT_YES}); "
                         "pass --yes to run it")
     run_dir = Path(out) / case.name
@@ -140,7 +142,7 @@ def run_sweep(case: Case, out: str | Path = "runs", *, force: bool = False, quic
     log.info("sweep %s: %d points, %d already done", case.name, n, reused)
 
     t0 = time.perf_counter()
-    if hasattr(pipe, "run_grid") and scheduler is None:
+    if vectorised:
         params = parse_params(pipe.Params, case.params)
         ds = pipe.run_grid(params, grid, RunContext(quick=quick, progress=progress))
         computed = n

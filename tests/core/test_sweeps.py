@@ -102,3 +102,25 @@ def test_bad_sweeps(tmp_path):
     big = _case(tmp_path, "x = { start = 0, stop = 1, num = 3000 }")
     with pytest.raises(CaseError, match="3000 points.*--yes"):
         run_sweep(big, out=tmp_path / "r")
+
+
+def test_kinematics_sweep_is_one_vectorised_grid(tmp_path):
+    """The kinematics pipeline evaluates a [sweep] at once; values match scalar calls."""
+    from origami_core import Link, MiuraCell, classify
+
+    path = tmp_path / "k.toml"
+    path.write_text('[case]\nname = "k"\npipeline = "kinematics"\n[params]\n'
+                    '[sweep]\neta_deg = [20.0, 45.0, 120.0]\nd = [0.02, 0.08]\n')
+    run = run_sweep(load_case(path), out=tmp_path / "runs", progress=False)
+    ds = xr.open_dataset(run / "result.nc")
+    assert ds["locking_angle"].dims == ("eta_deg", "d")
+    cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
+    for e in (20.0, 45.0, 120.0):
+        for d in (0.02, 0.08):
+            lock = classify(cell, Link(np.deg2rad(e), d)).locking_angle
+            got = float(ds["locking_angle"].sel(eta_deg=e, d=d))
+            assert abs(got - np.rad2deg(lock)) < 1e-9
+    with pytest.raises(CaseError, match="sweeps only"):
+        path.write_text('[case]\nname = "k2"\npipeline = "kinematics"\n[sweep]\n'
+                        'n_theta = [10, 20]\n')
+        run_sweep(load_case(path), out=tmp_path / "runs", progress=False)
