@@ -56,11 +56,13 @@ def reproduce(out: Path = Path("runs/reproduce"), quick: bool = False, progress:
         try:
             case = load_case(path)
             if case.sweep:
-                runs[stem] = {"error": "sweep case: run it with `spaced-origami run`",
-                              "wall": 0.0}
-                continue
-            run_dir = run_case(case, out=out / "cases", force=True, quick=quick,
-                               progress=False)
+                from .sweeps import run_sweep
+
+                run_dir = run_sweep(case, out=out / "cases", force=True, quick=quick,
+                                    progress=False, workers=1)
+            else:
+                run_dir = run_case(case, out=out / "cases", force=True, quick=quick,
+                                   progress=False)
             runs[stem] = {"summary": json.loads((run_dir / "summary.json").read_text()),
                           "dir": run_dir, "wall": time.perf_counter() - t0}
         except Exception as exc:  # one failing case must not hide the others
