@@ -75,10 +75,10 @@ def plate_view_factor(state: ShieldState, plate_model: str, mc_rays: int = 200_0
                     + ", ".join(repr(m) for m in PLATE_MODELS))
 
 
-def _flip_index(n_layers: NDArray[np.int64], size: int) -> NDArray[np.int64]:
-    """Index map reversing the first n - 1 entries of each row of length ``size``."""
+def _flip_index(n: NDArray[np.int64], size: int) -> NDArray[np.int64]:
+    """Index map reversing the first n entries of each row of length ``size``."""
     g = np.arange(size)[None, :]
-    n = n_layers[:, None]
+    n = n[:, None]
     return np.where(g < n, n - 1 - g, g)
 
 
@@ -110,7 +110,7 @@ def solve_states(states: list[ShieldState], setup: ThermalSetup,
     own = pad([s.links for s in states], 0)
     flip = setup.hot_side == "top"
     if flip:
-        idx = _flip_index(N, G)
+        idx = _flip_index(N - 1, G)
         contact, d, own = (np.take_along_axis(x, idx, axis=1) for x in (contact, d, own))
     if view_factors is None:
         view_factors = [plate_view_factor(s, setup.plate_model, setup.mc_rays) for s in states]
