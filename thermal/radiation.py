@@ -60,6 +60,8 @@ def grey_gap(xa: Array, xb: Array, ea: Array, eb: Array, F: Array) -> GapExchang
     ea, eb : emissivities in [0, 1] (not both 0 when F = 1).
     F : view factor between the two plates, in [0, 1].
     """
+    if np.all(F == 1.0):
+        return _infinite_plates(xa, xb, ea, eb)
     ra, rb = 1.0 - ea, 1.0 - eb
     F2 = F * F
     D = 1.0 - ra * rb * F2
@@ -77,3 +79,20 @@ def grey_gap(xa: Array, xb: Array, ea: Array, eb: Array, F: Array) -> GapExchang
         qa_xa=ea * (1.0 - rb * F2) / D, qa_xb=-ea * F * eb / D, qa_ea=qa_ea, qa_eb=qa_eb,
         qb_xa=-eb * F * ea / D, qb_xb=eb * (1.0 - ra * F2) / D, qb_ea=qb_ea, qb_eb=qb_eb,
     )
+
+
+def _infinite_plates(xa: Array, xb: Array, ea: Array, eb: Array) -> GapExchange:
+    """F = 1: q_a = -q_b = phi (x_a - x_b), phi = e_a e_b / (e_a + e_b - e_a e_b).
+
+    d phi / d e_a = (e_b / D)^2 and d phi / d e_b = (e_a / D)^2 with D = e_a + e_b - e_a e_b.
+    """
+    D = ea + eb - ea * eb
+    inv = 1.0 / D
+    phi = ea * eb * inv
+    dx = xa - xb
+    qa = phi * dx
+    pa = (eb * inv) ** 2 * dx
+    pb = (ea * inv) ** 2 * dx
+    phi = np.broadcast_to(phi, qa.shape)
+    return GapExchange(qa=qa, qb=-qa, qa_xa=phi, qa_xb=-phi, qa_ea=pa, qa_eb=pb,
+                       qb_xa=-phi, qb_xb=phi, qb_ea=-pa, qb_eb=-pb)

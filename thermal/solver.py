@@ -510,11 +510,9 @@ def solve_layers(
         lo=np.maximum(np.minimum(Tc, Te), 1e-9 * Th)[:, None],
         hi=np.maximum(Th, Te)[:, None],
     )
-    # start: linear profile, then fixed-point sweeps of the series network
+    # start: linear profile (refined per group below by fixed-point sweeps)
     T = np.where(rows == 0, Th[:, None], Tc[:, None]) * np.ones((1, L))
     T = np.where(free, Th[:, None] - (Th - T_sink)[:, None] * rows / (n_eff[:, None] - 1), T)
-    for _ in range(3):
-        T = _secant_step(T, gaps, eps_model, k_model, sigma)
 
     # Newton on groups of similar layer count, so that padding costs little
     iters = np.zeros(B, dtype=np.int64)
@@ -526,7 +524,10 @@ def solve_layers(
         rows_g = np.flatnonzero(group == gi)
         Lg = int(edges[gi])
         sub = gaps.take(rows_g).crop(Lg, L)
-        Tg, it_g, res_g, resc_g = _newton(T[rows_g, :Lg], sub, eps_model, k_model, sigma,
+        Tg = T[rows_g, :Lg]
+        for _ in range(3):
+            Tg = _secant_step(Tg, sub, eps_model, k_model, sigma)
+        Tg, it_g, res_g, resc_g = _newton(Tg, sub, eps_model, k_model, sigma,
                                            rtol, max_iter, int(rows_g[0]), B)
         T[rows_g, :Lg] = Tg
         iters[rows_g], resid[rows_g], rescues[rows_g] = it_g, res_g, resc_g
