@@ -35,7 +35,8 @@ CLAIMS: list[Claim] = [
           case="stiffness", key="exponent_d", paper_value=-1.0, abs_tol=0.2,
           reproducible=False, reason="fitted over d = 1..3 cm we get about -0.5 (the sheet "
           "and lock compliance do not scale with d)", figure="sensitivity.png"),
-    Claim(id="mechanics.exponent_w", text="K* scales as w^(4/3)", where="Sec. Directional stiffness",
+    Claim(id="mechanics.exponent_w", text="K* scales as w^(4/3)",
+          where="Sec. Directional stiffness",
           case="stiffness", key="exponent_w", paper_value=4 / 3, abs_tol=0.2,
           reproducible=False, reason="fitted over w = 5..10 mm we get about 0.9",
           figure="sensitivity.png"),

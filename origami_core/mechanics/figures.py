@@ -83,7 +83,7 @@ def load_displacement(ds):
     """Folding force per node versus Delta (Fig. FoldingPaths (ii))."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for path in ds.path.values:
-        ax.plot(1e3 * ds.delta.sel(path=path), ds.load.sel(path=path), label=str(path))
+        ax.plot(1e3 * ds.delta.sel(path=path), ds["force"].sel(path=path), label=str(path))
     ax.set(xlabel="Delta along -x [mm]", ylabel="force per load node [N]",
            title="Load-displacement of the folding paths")
     ax.legend(fontsize=7)

@@ -81,9 +81,14 @@ class FoldingSetup:
 def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = MYLAR,
                   refine: int = 1, perturb_ratio: float = 0.01,
                   supports: str = "edge", perturb: str = "edges_both",
-                  probe_deg: float = 1.0) -> FoldingSetup:
-    """Mesh ``stack`` flat and set up the paper's supports and loads (see module doc)."""
-    mesh = mesh_stack(stack, 0.0, sheet=sheet, link=link, refine=refine)
+                  probe_deg: float = 1.0, theta0: float = 0.0) -> FoldingSetup:
+    """Mesh ``stack`` and set up the paper's supports and loads (see module doc).
+
+    ``theta0`` [rad] > 0 starts from a stress-free, slightly pre-folded rigid state
+    (a geometric perturbation, as in the paper's experiments) instead of the flat one.
+    """
+    mesh = mesh_stack(stack, theta0, sheet=sheet, link=link, refine=refine,
+                      check_contact=False)
     bottom = stack.sheets[0]
     nx = int(bottom.mask.shape[0] + bottom.i0)
     i0, j0 = bottom.i0, bottom.j0
@@ -104,7 +109,7 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
             for k, di, dj in PERTURB[perturb]]
     pert_nodes = np.array([mesh.node(k, i, j) for k, i, j in pert])
     # direction: rigid displacement of those vertices from flat to a slightly folded state
-    th = np.deg2rad(probe_deg)
+    th = theta0 + np.deg2rad(probe_deg)
     s1 = rigid_state(stack, th, check_contact=False)
     X1 = []
     for k, i, j in pert:

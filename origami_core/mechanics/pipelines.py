@@ -240,10 +240,12 @@ class FoldingPathsParams:
                           choices=("sheets", "links", "both"))
     n_steps: int = param(200, "MGDCM increments per path", lo=1)
     lam0: float = param(0.2, "initial load factor (paper: 0.2)", lo=0.0, lo_open=True)
-    theta_max: float = param(np.deg2rad(80.0), "stop a path at this fold angle", angle=True,
+    theta_max: float = param(np.deg2rad(70.0), "stop a path at this fold angle", angle=True,
                              lo=0, hi=90, lo_open=True)
-    supports: str = param("spread", "three support nodes", choices=("edge", "spread"))
-    perturb: str = param("edges_both", "perturbation nodes",
+    theta0: float = param(np.deg2rad(2.0), "stress-free pre-fold of the start state (0: flat)",
+                          angle=True, lo=0, hi=30)
+    supports: str = param("edge", "three support nodes", choices=("edge", "spread"))
+    perturb: str = param("edges_bottom", "perturbation nodes",
                          choices=("edges_both", "edges_bottom", "centre_both", "centre_bottom"))
 
 
@@ -253,6 +255,7 @@ class FoldingPaths:
     Params = FoldingPathsParams
 
     def run(self, p: FoldingPathsParams, ctx: RunContext) -> PipelineResult:
+        from ..kinematics import classify
         from ..stack import Stack
         from . import figures
         from .folding import fold_path, folding_setup
@@ -266,7 +269,7 @@ class FoldingPaths:
         for eta in p.etas:
             st = Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t))
             setup = folding_setup(st, sheet=sheet0, link=link0, supports=p.supports,
-                                  perturb=p.perturb)
+                                  perturb=p.perturb, theta0=p.theta0)
             fp = fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
             runs.append((f"eta={np.rad2deg(eta):g}", float(eta), 1.0, fp))
         e90 = [e for e in p.etas if abs(e - np.pi / 2) < 1e-9]
@@ -278,7 +281,7 @@ class FoldingPaths:
                 sm = sheet0.scaled(f) if p.E_scaled in ("sheets", "both") else sheet0
                 lm = link0.scaled(f) if p.E_scaled in ("links", "both") else link0
                 setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
-                                      perturb=p.perturb)
+                                      perturb=p.perturb, theta0=p.theta0)
                 fp = fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
                 runs.append((f"eta=90,E={f:g}E0", np.pi / 2, f, fp))
         n = max(len(r[3].theta) for r in runs)
@@ -299,7 +302,7 @@ class FoldingPaths:
                 "beta_spread": (("path", "step"),
                                 np.rad2deg([pad(r[3].beta_spread) for r in runs]),
                                 dict(units="deg", long_name="max - min beta over the links")),
-                "load": (("path", "step"), [pad(r[3].lam) for r in runs],
+                "force": (("path", "step"), [pad(r[3].lam) for r in runs],
                          dict(units="N", long_name="folding force per load node")),
                 "delta": (("path", "step"), [pad(r[3].delta) for r in runs],
                           dict(units="m", long_name="mean displacement along -x")),
@@ -315,9 +318,12 @@ class FoldingPaths:
         ds.attrs.update(solver="MGDCM", wall_s=wall, supports=p.supports, perturb=p.perturb,
                         messages="; ".join(f"{r[0]}: {r[3].path.message}" for r in runs))
         summary: dict = {"wall_s_pipeline": wall}
-        for name, eta, f, fp in runs:
+        for name, eta, _f, fp in runs:
             key = name.replace("=", "").replace(",", "_")
-            dev = np.abs(fp.beta - fp.beta_rigid)
+            lock = classify(cell, Link(eta, p.d, p.w, p.t)).locking_angle
+            before = fp.theta <= lock  # past self-locking the layers would interpenetrate
+            dev = np.abs(fp.beta - fp.beta_rigid)[before]
+            summary[f"{key}_locking_angle_deg"] = float(np.rad2deg(lock))
             summary[f"{key}_max_beta_dev_deg"] = float(np.rad2deg(dev.max()))
             summary[f"{key}_theta_end_deg"] = float(np.rad2deg(fp.theta[-1]))
             summary[f"{key}_converged"] = bool(fp.path.converged)

@@ -56,7 +56,7 @@ def factorize(K: sp.spmatrix, what: str = "stiffness", rcond: float = 1e-13):
     if not np.all(np.isfinite(K.data)):
         raise ValueError(f"{what} matrix has non-finite entries")
     try:
-        lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True))
+        lu = spla.splu(K)
     except RuntimeError as exc:
         raise SingularStiffnessError(
             f"{what} matrix is exactly singular ({exc}): a mechanism or rigid-body "

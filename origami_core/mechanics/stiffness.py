@@ -42,8 +42,8 @@ from .mesh import StackMesh, mesh_stack
 from .model import HINGE_FOLD
 from .solvers import factorize
 
-__all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS", "LOCKS", "DEFAULTS",
-           "polar_stiffness", "isotropic_point", "locked_setup"]
+__all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS",
+           "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup"]
 
 Array = NDArray[np.float64]
 

@@ -30,7 +30,8 @@ def test_force_is_energy_gradient_and_tangent_is_its_jacobian(mesh):
         xm[q] -= eps
         dE = (m.energy(xp.reshape(-1, 3)) - m.energy(xm.reshape(-1, 3))) / (2 * eps)
         assert np.isclose(dE, f[q], rtol=1e-5, atol=1e-9 * np.abs(f).max())
-        col = (m.internal_force(xp.reshape(-1, 3)) - m.internal_force(xm.reshape(-1, 3))) / (2 * eps)
+        fp, fm = m.internal_force(xp.reshape(-1, 3)), m.internal_force(xm.reshape(-1, 3))
+        col = (fp - fm) / (2 * eps)
         Kq = K[:, q].toarray().ravel()
         assert np.allclose(Kq, col, rtol=1e-4, atol=1e-6 * np.abs(K).max())
     assert abs(K - K.T).max() < 1e-9 * abs(K).max()

@@ -81,3 +81,13 @@ def test_stiffness_case_quick(tmp_path):
     assert abs(s["K_star_N_per_m"] / 6.06e3 - 1) < 0.05
     assert s["coupling_at_eta_star"] < 1e-9
     assert (run / "figures" / "polar_stiffness.png").exists()
+
+
+def test_folding_paths_case_quick(tmp_path):
+    """Quick run (40 increments): the eta = 60 deg elastic path stays near the rigid one.
+    Full run: max |beta - beta_rigid| = 8.0 deg up to theta = 70 deg (paper: 'no observable
+    difference'); we do not reproduce that closeness, see docs/mechanics.md."""
+    run = run_case("cases/folding_paths.toml", out=tmp_path, quick=True, progress=False)
+    s = json.loads((run / "summary.json").read_text())
+    assert s["eta60_converged"] and s["eta60_max_beta_dev_deg"] < 10.0
+    assert s["eta90_corner_deg"] < 3.0
