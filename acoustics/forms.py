@@ -1,0 +1,128 @@
+"""Weak forms of the scattered-field Helmholtz problem (scikit-fem), stage three of the chain.
+
+With ``p = p_bg + u`` (``p_bg`` the analytic background), every term below is
+relative to air (multiplied through by ``rho0``)::
+
+    a(u, v) = int D grad u . grad v - k^2 int m u v + sum_plates (1/ell) int [u][v]
+              (- i k int_outer u v    for the first-order absorbing boundary)
+    l(v)    = - int_media [(R - I) grad p_bg . grad v - k^2 (m - 1) p_bg v]
+              - int_rigid (grad p_bg . n) v
+
+* ``D``: ``I`` in air, ``R = rho0 rho^-1`` in a medium, ``diag(s_y / s_x, s_x / s_y)``
+  in the PML; ``m``: 1 in air, ``kappa0 / kappa`` in a medium, ``s_x s_y`` in the PML.
+  The PML stretch ``s = 1 + i beta0 (xi / L)^2`` (xi: depth into a layer of
+  thickness L) does not depend on the frequency, so ``K`` and ``M`` are
+  assembled once for a whole sweep.
+* ``[u]`` is the jump across a plate (crack) face pair; the transfer impedance
+  of a perforation with acoustic mass ``M = rho0 ell`` per unit area is
+  ``Z = -i omega M`` (``p- - p+ = Z v_n``), which gives the
+  frequency-independent coupling ``(1/ell) int [u][v]``.  A rigid plate has no
+  coupling: its two faces are independent sound-hard boundaries.
+* ``int_rigid`` runs over obstacle boundaries and both faces of every plate
+  with their outward normals; on the ground the background already has zero
+  normal velocity.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import sparse
+from skfem import BilinearForm, LinearForm
+
+from .mesh import REGION_AIR, REGION_PML, SceneMesh
+
+__all__ = ["stiffness", "mass", "rhs_rigid", "rhs_media", "coefficients", "jump_matrix",
+           "pml_stretch"]
+
+CArray = NDArray[np.complex128]
+
+
+@BilinearForm(dtype=np.complex128)
+def stiffness(u, v, w):
+    return (w.a11 * u.grad[0] * v.grad[0] + w.a22 * u.grad[1] * v.grad[1]
+            + w.a12 * (u.grad[0] * v.grad[1] + u.grad[1] * v.grad[0]))
+
+
+@BilinearForm(dtype=np.complex128)
+def mass(u, v, w):
+    return w.m * u * v
+
+
+@LinearForm(dtype=np.complex128)
+def rhs_rigid(v, w):
+    """``- (grad p_bg . n) v`` on rigid facets; ``w.gx, w.gy``: background gradient."""
+    return -(w.gx * w.n[0] + w.gy * w.n[1]) * v
+
+
+@LinearForm(dtype=np.complex128)
+def rhs_media(v, w):
+    """``-[(R - I) grad p_bg . grad v - k^2 (m - 1) p_bg v]`` in media."""
+    fx = (w.a11 - 1.0) * w.gx + w.a12 * w.gy
+    fy = w.a12 * w.gx + (w.a22 - 1.0) * w.gy
+    return -(fx * v.grad[0] + fy * v.grad[1]) + w.k2 * (w.m - 1.0) * w.p * v
+
+
+def pml_stretch(xi: NDArray[np.float64], thickness: float, beta0: float) -> CArray:
+    """Complex stretch ``1 + i beta0 (xi / L)^2`` at depth ``xi`` >= 0 [m] into the layer."""
+    return 1.0 + 1j * beta0 * (np.clip(xi, 0.0, None) / thickness) ** 2
+
+
+def coefficients(sm: SceneMesh, x: NDArray[np.float64], beta0: float,
+                 elements: NDArray[np.int64] | None = None) -> dict[str, CArray]:
+    """``a11, a12, a22, m`` at quadrature points ``x`` (2, nel, nq) of ``elements``."""
+    region = sm.region if elements is None else sm.region[elements]
+    reg = region[:, None] * np.ones(x.shape[2], dtype=np.int64)[None, :]
+    a11 = np.ones(reg.shape, complex)
+    a22 = np.ones(reg.shape, complex)
+    a12 = np.zeros(reg.shape, complex)
+    m = np.ones(reg.shape, complex)
+    for i, med in enumerate(sm.scene.media):
+        on = reg == i
+        r = np.asarray(med.rho_inv, float)
+        a11[on], a12[on], a22[on], m[on] = r[0, 0], r[0, 1], r[1, 1], med.kappa_inv
+    pml = reg == REGION_PML
+    if pml.any() and sm.pml_thickness > 0:
+        x0, x1, y0, y1 = sm.scene.box
+        L = sm.pml_thickness
+        xx, yy = x[0][pml], x[1][pml]
+        sx = pml_stretch(np.maximum(x0 - xx, xx - x1), L, beta0)
+        below = (y0 - yy) if not sm.scene.ground else np.zeros_like(yy)
+        sy = pml_stretch(np.maximum(below, yy - y1), L, beta0)
+        a11[pml], a22[pml], m[pml] = sy / sx, sx / sy, sx * sy
+    assert not np.any(reg < REGION_PML)
+    _ = REGION_AIR
+    return dict(a11=a11, a12=a12, a22=a22, m=m)
+
+
+def jump_matrix(basis_plus, basis_minus, weight: float) -> sparse.csr_matrix:
+    """``weight * int [u][v]`` over paired facets (two FacetBasis on the two faces).
+
+    The quadrature points of the two faces are matched by position (a pair of
+    facets may be oriented oppositely; the Gauss rule is symmetric, so a
+    reversed facet is a reversal of its point order).
+    """
+    xp = basis_plus.global_coordinates().value  # (2, nf, nq)
+    xm = basis_minus.global_coordinates().value
+    same = np.abs(xp - xm).max(axis=(0, 2))
+    flip = np.abs(xp - xm[:, :, ::-1]).max(axis=(0, 2)) < same
+    scale = np.abs(xp).max() + 1.0
+    perm = np.where(flip[:, None], np.arange(xp.shape[2])[::-1][None, :],
+                    np.arange(xp.shape[2])[None, :])
+    xm = np.take_along_axis(xm, perm[None], axis=2)
+    if np.abs(xp - xm).max() > 1e-9 * scale:
+        raise RuntimeError("plate faces do not pair up facet by facet")
+    dx = basis_plus.dx  # (nf, nq), identical on both faces
+    vals = [np.array([basis_plus.basis[i][0].value for i in range(basis_plus.Nbfun)]),
+            -np.take_along_axis(np.array([basis_minus.basis[i][0].value
+                                          for i in range(basis_minus.Nbfun)]),
+                                np.broadcast_to(perm[None], (basis_minus.Nbfun,) + perm.shape),
+                                axis=2)]
+    phi = np.concatenate(vals, axis=0)  # (2 nb, nf, nq): jump basis [v]
+    dofs = np.concatenate([basis_plus.element_dofs, basis_minus.element_dofs], axis=0)
+    local = np.einsum("ifq,jfq,fq->ijf", phi, phi, dx) * weight
+    nb = phi.shape[0]
+    rows = np.broadcast_to(dofs[:, None, :], (nb, nb, dofs.shape[1]))
+    cols = np.broadcast_to(dofs[None, :, :], (nb, nb, dofs.shape[1]))
+    n = basis_plus.N
+    return sparse.coo_matrix((local.ravel(), (rows.ravel(), cols.ravel())), shape=(n, n)).tocsr()

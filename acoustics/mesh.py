@@ -1,0 +1,335 @@
+"""Meshing a :class:`~acoustics.scenes.Scene`: gmsh triangles, PML frame, cracks for plates.
+
+Stage two of the chain (scenes -> **mesh** -> forms -> solve -> metrics -> figures).
+:func:`build_mesh` returns a :class:`SceneMesh`: a scikit-fem triangle mesh
+(``MeshTri1``, or ``MeshTri2`` with its mid-side nodes moved onto curved
+obstacle boundaries: isoparametric P2), a region label per element, and the
+facet sets the forms need:
+
+* every thin plate is an embedded curve of the gmsh mesh whose nodes are then
+  duplicated (a crack): the elements on one side get the copies, so the
+  pressure may jump across the plate.  A plate tip inside the fluid keeps its
+  single node (the jump vanishes there, as it must at a free edge); a plate end
+  on a boundary is split too.  ``plate_pairs`` lists, per plate, the facet
+  indices of its two faces, paired facet by facet;
+* ``rigid_facets``: boundary facets on obstacles and plate faces (where the
+  background's normal velocity must be cancelled);
+* ``outer_facets``: the outer edge of the PML (or the absorbing boundary).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import sparse
+from scipy.sparse.csgraph import connected_components
+
+from .scenes import Circle, Polygon, Scene
+
+__all__ = ["MeshSizes", "SceneMesh", "build_mesh", "REGION_AIR", "REGION_PML"]
+
+REGION_AIR = -1
+REGION_PML = -2
+IArray = NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class MeshSizes:
+    """Target element sizes [m]: air, each medium, along plates, on obstacles."""
+
+    h: float
+    h_media: tuple[float, ...] = ()
+    h_plate: float | None = None
+    h_obstacle: float | None = None
+
+
+@dataclass
+class SceneMesh:
+    """A meshed scene (see the module docstring)."""
+
+    scene: Scene
+    mesh: object  # skfem.MeshTri1 | skfem.MeshTri2
+    region: IArray
+    outer: tuple[float, float, float, float]
+    pml_thickness: float
+    plate_pairs: list[tuple[IArray, IArray]] = field(default_factory=list)
+    rigid_facets: IArray = field(default_factory=lambda: np.zeros(0, np.int64))
+    outer_facets: IArray = field(default_factory=lambda: np.zeros(0, np.int64))
+    curved: bool = False
+    wall_time: float = 0.0
+
+    @property
+    def n_elements(self) -> int:
+        return int(self.mesh.t.shape[1])
+
+    @property
+    def linear(self):
+        """The straight-sided P1 mesh on the same vertices (for point location)."""
+        from skfem import MeshTri1
+
+        if isinstance(self.mesh, MeshTri1):
+            return self.mesh
+        nv = int(self.mesh.t.max()) + 1
+        return MeshTri1(self.mesh.doflocs[:, :nv], self.mesh.t, sort_t=False)
+
+
+def _gmsh_triangles(scene: Scene, sizes: MeshSizes, pml: float
+                    ) -> tuple[NDArray[np.float64], IArray, list[IArray]]:
+    """Mesh the scene with gmsh (OpenCASCADE kernel); returns points (2, n),
+    triangles (3, m) and, per plate, its mesh edges (E, 2) as vertex indices."""
+    import gmsh
+
+    x0, x1, y0, y1 = scene.box
+    X0, X1, Y1 = x0 - pml, x1 + pml, y1 + pml
+    Y0 = y0 if scene.ground else y0 - pml
+    gmsh.initialize(readConfigFiles=False, interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add(scene.name)
+        occ = gmsh.model.occ
+        outer = occ.addRectangle(X0, Y0, 0.0, X1 - X0, Y1 - Y0)
+        inner = occ.addRectangle(x0, y0, 0.0, x1 - x0, y1 - y0)
+
+        def polygon(v):
+            pts = [occ.addPoint(float(a), float(b), 0.0) for a, b in v]
+            lines = [occ.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
+            return occ.addPlaneSurface([occ.addCurveLoop(lines)])
+
+        tools = []
+        for ob in scene.obstacles:
+            if isinstance(ob, Circle):
+                tools.append((2, occ.addDisk(ob.centre[0], ob.centre[1], 0.0, ob.radius,
+                                             ob.radius)))
+            elif isinstance(ob, Polygon):
+                tools.append((2, polygon(ob.array)))
+        dom = [(2, outer)]
+        inner_d = [(2, inner)]
+        if tools:  # the obstacles are holes in every surface that covers them
+            dom, _ = occ.cut(dom, tools, removeTool=False)
+            inner_d, _ = occ.cut(inner_d, tools)
+        pieces = list(inner_d)
+        pieces += [(2, polygon(m.polygon.array)) for m in scene.media]
+        plate_lines = []
+        for pl in scene.plates:
+            v = pl.array
+            pts = [occ.addPoint(float(a), float(b), 0.0) for a, b in v]
+            plate_lines.append([occ.addLine(pts[i], pts[i + 1]) for i in range(len(pts) - 1)])
+        pieces += [(1, c) for lines in plate_lines for c in lines]
+        _, out_map = occ.fragment(dom, pieces)
+        occ.synchronize()
+        # children of each input: out_map[len(dom) + i] belongs to pieces[i]
+        n_dom = len(dom)
+        n_in = len(inner_d)
+        media_surf = [[tag for dim, tag in out_map[n_dom + n_in + i] if dim == 2]
+                      for i in range(len(scene.media))]
+        off = n_dom + n_in + len(scene.media)
+        plate_curves, c = [], 0
+        for lines in plate_lines:
+            cur = []
+            for _ in lines:
+                cur += [tag for dim, tag in out_map[off + c] if dim == 1]
+                c += 1
+            plate_curves.append(cur)
+
+        # mesh size fields: min over (air, media constants, plate / obstacle thresholds)
+        for key in ("MeshSizeFromPoints", "MeshSizeExtendFromBoundary", "MeshSizeFromCurvature"):
+            gmsh.option.setNumber(f"Mesh.{key}", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", sizes.h)
+        gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay: well-shaped triangles
+        fields = []
+        mf = gmsh.model.mesh.field
+        for surf, hm in zip(media_surf, sizes.h_media, strict=False):
+            if hm < sizes.h and surf:
+                f = mf.add("Constant")
+                mf.setNumbers(f, "SurfacesList", surf)
+                mf.setNumber(f, "VIn", hm)
+                mf.setNumber(f, "VOut", 1e22)
+                fields.append(f)
+
+        def near(curves, hmin):
+            d = mf.add("Distance")
+            mf.setNumbers(d, "CurvesList", curves)
+            mf.setNumber(d, "Sampling", 200)
+            th = mf.add("Threshold")
+            mf.setNumber(th, "InField", d)
+            mf.setNumber(th, "SizeMin", hmin)
+            mf.setNumber(th, "SizeMax", sizes.h)
+            mf.setNumber(th, "DistMin", hmin)
+            mf.setNumber(th, "DistMax", 2.0 * sizes.h)
+            return th
+
+        all_plates = [c for cur in plate_curves for c in cur]
+        if all_plates and sizes.h_plate and sizes.h_plate < sizes.h:
+            fields.append(near(all_plates, sizes.h_plate))
+        if scene.obstacles and sizes.h_obstacle and sizes.h_obstacle < sizes.h:
+            bnd = gmsh.model.getBoundary([(2, s) for s in gmsh.model.getEntities(2)
+                                          for s in [s[1]]], combined=True, oriented=False)
+            ob_curves = []
+            for dim, tag in bnd:
+                lo = gmsh.model.getBoundingBox(dim, abs(tag))
+                inside = (lo[0] > X0 + 1e-9 and lo[3] < X1 - 1e-9 and lo[4] < Y1 - 1e-9
+                          and (lo[1] > Y0 + 1e-9 or lo[4] > Y0 + 1e-9))
+                if inside:
+                    ob_curves.append(abs(tag))
+            if ob_curves:
+                fields.append(near(ob_curves, sizes.h_obstacle))
+        if fields:
+            fmin = mf.add("Min")
+            mf.setNumbers(fmin, "FieldsList", fields)
+            mf.setAsBackgroundMesh(fmin)
+        gmsh.model.mesh.generate(2)
+
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        lookup = np.zeros(int(tags.max()) + 1, dtype=np.int64)
+        lookup[tags.astype(np.int64)] = np.arange(tags.size)
+        p = coords.reshape(-1, 3)[:, :2].T.copy()
+        _, tri_nodes = gmsh.model.mesh.getElementsByType(2)
+        t = lookup[tri_nodes.astype(np.int64)].reshape(-1, 3).T
+        edges = []
+        for cur in plate_curves:
+            e = []
+            for ctag in cur:
+                _, _, ntags = gmsh.model.mesh.getElements(1, ctag)
+                if ntags:
+                    e.append(lookup[np.asarray(ntags[0], np.int64)].reshape(-1, 2))
+            edges.append(np.vstack(e) if e else np.zeros((0, 2), np.int64))
+    finally:
+        gmsh.finalize()
+    # drop nodes no triangle uses (geometry points of removed entities)
+    used = np.unique(t)
+    renum = -np.ones(p.shape[1], np.int64)
+    renum[used] = np.arange(used.size)
+    return p[:, used], renum[t], [renum[e] for e in edges]
+
+
+def _boundary_vertices(t: IArray, n: int) -> NDArray[np.bool_]:
+    e = np.sort(np.hstack([t[[0, 1]], t[[1, 2]], t[[2, 0]]]), axis=0)
+    key = e[0] * n + e[1]
+    uniq, cnt = np.unique(key, return_counts=True)
+    b = uniq[cnt == 1]
+    on = np.zeros(n, bool)
+    on[b // n] = True
+    on[b % n] = True
+    return on
+
+
+def split_cracks(p: NDArray[np.float64], t: IArray, plate_edges: list[IArray]
+                 ) -> tuple[NDArray[np.float64], IArray, list[tuple[IArray, IArray]]]:
+    """Duplicate the nodes of each plate so that the mesh is cut along it.
+
+    Returns new points, triangles and, per plate, the paired edges (E, 2) of
+    its two faces in the new numbering.  Raises ValueError if a plate has no
+    interior node (mesh too coarse along it) or does not split its
+    neighbourhood into exactly two sides.
+    """
+    p = p.copy()
+    t = t.copy()
+    pairs = []
+    for k, E in enumerate(plate_edges):
+        n = p.shape[1]
+        onb = _boundary_vertices(t, n)
+        nodes, deg = np.unique(E, return_counts=True)
+        dup = nodes[(deg >= 2) | onb[nodes]]
+        if dup.size == 0:
+            raise ValueError(f"plate {k} has no interior mesh node: refine h_plate "
+                             f"(it is {E.shape[0]} element edge(s) long)")
+        isdup = np.zeros(n, bool)
+        isdup[dup] = True
+        elems = np.flatnonzero(isdup[t].any(axis=0))
+        # adjacency of these elements through edges that are not plate edges
+        te = t[:, elems]
+        loc = np.hstack([te[[0, 1]], te[[1, 2]], te[[2, 0]]])
+        key = np.sort(loc, axis=0)
+        key = key[0] * n + key[1]
+        Es = np.sort(E, axis=1)
+        plate_key = np.unique(Es[:, 0] * n + Es[:, 1])
+        owner = np.tile(np.arange(elems.size), 3)
+        keep = ~np.isin(key, plate_key)
+        key, owner = key[keep], owner[keep]
+        order = np.argsort(key, kind="stable")
+        key, owner = key[order], owner[order]
+        same = np.flatnonzero(key[1:] == key[:-1])
+        adj = sparse.coo_matrix((np.ones(same.size), (owner[same], owner[same + 1])),
+                                shape=(elems.size, elems.size))
+        ncomp, lab = connected_components(adj, directed=False)
+        if ncomp != 2:
+            raise ValueError(f"plate {k}: the mesh around it splits into {ncomp} parts, not 2 "
+                             "(plates touching each other or an obstacle corner?)")
+        new = -np.ones(n, np.int64)
+        new[dup] = n + np.arange(dup.size)
+        p = np.hstack([p, p[:, dup]])
+        side = elems[lab == 1]
+        ts = t[:, side]
+        t[:, side] = np.where(isdup[ts], new[ts], ts)
+        E1 = np.where(isdup[E], new[E], E)
+        pairs.append((E.copy(), E1))
+    return p, t, pairs
+
+
+def _facet_index(mesh, edges: IArray) -> IArray:
+    """Facet indices of mesh edges given as vertex pairs (E, 2)."""
+    n = mesh.p.shape[1] if hasattr(mesh, "p") else mesh.doflocs.shape[1]
+    f = np.sort(mesh.facets, axis=0)
+    fk = f[0].astype(np.int64) * n + f[1]
+    order = np.argsort(fk)
+    e = np.sort(edges, axis=1)
+    ek = e[:, 0].astype(np.int64) * n + e[:, 1]
+    pos = np.searchsorted(fk[order], ek)
+    idx = order[np.clip(pos, 0, order.size - 1)]
+    if not np.array_equal(fk[idx], ek):
+        raise RuntimeError("plate edge not found among the mesh facets")
+    return idx
+
+
+def build_mesh(scene: Scene, sizes: MeshSizes, pml_thickness: float, *, curved: bool = True,
+               order: int = 2) -> SceneMesh:
+    """Mesh ``scene`` with a PML (or ABC) frame of ``pml_thickness`` [m] around its box.
+
+    ``curved`` with ``order = 2`` gives an isoparametric ``MeshTri2`` whose
+    mid-side nodes lie on the circles of the scene.
+    """
+    from skfem import MeshTri1, MeshTri2
+
+    t0 = time.perf_counter()
+    p, t, plate_edges = _gmsh_triangles(scene, sizes, pml_thickness)
+    p, t, pairs = split_cracks(p, t, plate_edges) if plate_edges else (p, t, [])
+    mesh = MeshTri1(np.ascontiguousarray(p), np.ascontiguousarray(t), sort_t=False)
+    x0, x1, y0, y1 = scene.box
+    pml = pml_thickness
+    outer = (x0 - pml, x1 + pml, y0 if scene.ground else y0 - pml, y1 + pml)
+    circles = [ob for ob in scene.obstacles if isinstance(ob, Circle)]
+    is_curved = bool(curved and order == 2 and circles)
+    if is_curved:
+        m2 = MeshTri2.from_mesh(mesh)
+        loc = m2.doflocs.copy()
+        bf = m2.boundary_facets()
+        dofs = m2.dofs.get_facet_dofs(bf).flatten()  # mid-side nodes of boundary facets
+        for c in circles:
+            d = loc[:, dofs] - np.asarray(c.centre)[:, None]
+            r = np.linalg.norm(d, axis=0)
+            on = np.abs(r - c.radius) < 0.05 * c.radius  # near the circle: a chord midpoint
+            loc[:, dofs[on]] = np.asarray(c.centre)[:, None] + d[:, on] * (c.radius / r[on])
+        mesh = MeshTri2(np.ascontiguousarray(loc), np.ascontiguousarray(m2.t), sort_t=False)
+    centroid = mesh.p[:, mesh.t].mean(axis=1)
+    inside = ((centroid[0] > x0) & (centroid[0] < x1) & (centroid[1] > y0) & (centroid[1] < y1))
+    region = np.where(inside, REGION_AIR, REGION_PML).astype(np.int64)
+    midx = scene.medium_index(centroid[0], centroid[1])
+    region[inside & (midx >= 0)] = midx[inside & (midx >= 0)]
+
+    plate_pairs = [(_facet_index(mesh, a), _facet_index(mesh, b)) for a, b in pairs]
+    bfac = mesh.boundary_facets()
+    mid = mesh.p[:, mesh.facets[:, bfac]].mean(axis=1)
+    tol = 1e-9 * max(outer[1] - outer[0], outer[3] - outer[2])
+    on_outer = ((np.abs(mid[0] - outer[0]) < tol) | (np.abs(mid[0] - outer[1]) < tol)
+                | (np.abs(mid[1] - outer[3]) < tol))
+    on_ground = np.abs(mid[1] - outer[2]) < tol
+    if not scene.ground:
+        on_outer |= on_ground
+        on_ground[:] = False
+    rigid = bfac[~on_outer & ~on_ground]
+    return SceneMesh(scene=scene, mesh=mesh, region=region, outer=outer, pml_thickness=pml,
+                     plate_pairs=plate_pairs, rigid_facets=rigid, outer_facets=bfac[on_outer],
+                     curved=is_curved, wall_time=time.perf_counter() - t0)

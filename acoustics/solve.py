@@ -1,0 +1,329 @@
+"""Assemble once, solve per frequency: the scattered-field Helmholtz FEM (stage four).
+
+:class:`HelmholtzSystem` builds the basis on a :class:`~acoustics.mesh.SceneMesh`
+and assembles the frequency-independent matrices (stiffness ``K`` with the
+media and PML tensors, mass ``M``, plate jumps ``J``, outer boundary mass
+``B``) once; :meth:`HelmholtzSystem.solve` then factorises
+``K - k^2 M + J (- i k B)`` and solves for any number of right-hand sides
+(incidence angles) at one frequency.  :func:`solve_frequency` is the one-call
+entry point: mesh, assemble, solve and sample on a regular grid.
+
+Sparse direct solver: SuperLU (``scipy.sparse.linalg.splu``) with the column
+ordering ``permc_spec`` (default ``"MMD_AT_PLUS_A"``: minimum degree on
+``A^T + A``, the right ordering for a structurally symmetric FEM matrix) in
+``SymmetricMode`` with diagonal threshold pivoting.  SuperLU's default
+(partial pivoting) picks off-diagonal pivots on these indefinite complex
+symmetric matrices and the fill explodes; the benchmark
+``benchmarks/bench_acoustics.py`` compares the settings.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import xarray as xr
+from numpy.typing import NDArray
+from scipy import sparse
+from scipy.sparse.linalg import splu
+
+from origami_core.cases import check_range
+
+from . import forms
+from ._blas import single_threaded_blas
+from .constants import C0, TIME_CONVENTION, wavelength, wavenumber
+from .mesh import REGION_AIR, MeshSizes, SceneMesh, build_mesh
+from .sampling import probe_matrix
+from .scenes import Scene
+
+__all__ = ["SolverOptions", "HelmholtzSystem", "Solution", "solve_frequency", "mesh_for",
+           "CoarseMeshWarning"]
+
+CArray = NDArray[np.complex128]
+
+
+class CoarseMeshWarning(UserWarning):
+    """The mesh resolves fewer than ~6 points per wavelength somewhere."""
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Discretisation and solver settings (all keyword options of :func:`solve_frequency`).
+
+    ppw : mesh points (vertices) per wavelength in air, ``lambda / h``.
+    h : element size in air [m]; overrides ``ppw``.
+    order : 1 (P1) or 2 (P2).
+    curved : isoparametric P2 on curved obstacle boundaries.
+    boundary : ``"pml"`` or ``"abc"`` (first-order absorbing, ``du/dn = i k u``).
+    pml_wavelengths : PML thickness in wavelengths (at the reference frequency).
+    pml_reflection : design reflection ``R`` of the layer at normal incidence,
+        ``beta0 = 3 ln(1/R) / (2 k L)``.
+    h_plate : element size along plates [m] (default: ``min(h, plate spacing / 2)``
+        set by the scene builder; here ``None`` means ``h / 4``).
+    h_obstacle : element size on obstacles [m] (default ``h``).
+    media_ppw_factor : media get ``h / slowness``: the same points per local wavelength.
+    permc_spec : SuperLU column ordering.
+    symmetric_mode, diag_pivot_thresh : SuperLU's ``SymmetricMode`` and threshold
+        pivoting (prefer the diagonal unless it is below ``thresh`` times the
+        column maximum).  Without them the MMD_AT_PLUS_A ordering is destroyed
+        by off-diagonal pivots on these indefinite systems: 60 s instead of
+        0.1 s for 19k DOF (benchmarks/results/acoustics.md).
+    grid_step : spacing of the output grid [m] (default ``lambda / 10``).
+    """
+
+    ppw: float = 10.0
+    h: float | None = None
+    order: int = 2
+    curved: bool = True
+    boundary: str = "pml"
+    pml_wavelengths: float = 0.5
+    pml_reflection: float = 1e-6
+    h_plate: float | None = None
+    h_obstacle: float | None = None
+    permc_spec: str = "MMD_AT_PLUS_A"
+    symmetric_mode: bool = True
+    diag_pivot_thresh: float = 0.1
+    grid_step: float | None = None
+    intorder: int | None = None
+
+    def __post_init__(self) -> None:
+        check_range("ppw", self.ppw, 0.0, lo_open=True)
+        if self.order not in (1, 2):
+            raise ValueError(f"order = {self.order} is not one of 1, 2")
+        if self.boundary not in ("pml", "abc"):
+            raise ValueError(f"boundary = {self.boundary!r} is not one of 'pml', 'abc'")
+        check_range("pml_wavelengths", self.pml_wavelengths, 0.0, lo_open=True)
+        check_range("diag_pivot_thresh", self.diag_pivot_thresh, 0.0, 1.0)
+        check_range("pml_reflection", self.pml_reflection, 0.0, 1.0, lo_open=True, hi_open=True)
+        for name in ("h", "h_plate", "h_obstacle", "grid_step"):
+            if getattr(self, name) is not None:
+                check_range(name, getattr(self, name), 0.0, lo_open=True, unit="m")
+        if self.permc_spec not in ("MMD_AT_PLUS_A", "MMD_ATA", "COLAMD", "NATURAL"):
+            raise ValueError(f"permc_spec = {self.permc_spec!r} is not one of "
+                             "'MMD_AT_PLUS_A', 'MMD_ATA', 'COLAMD', 'NATURAL'")
+
+
+def _check_frequency(frequency: float) -> None:
+    check_range("frequency", frequency, 0.0, lo_open=True, unit="Hz")
+
+
+def mesh_for(scene: Scene, frequency: float, opts: SolverOptions) -> SceneMesh:
+    """Mesh ``scene`` for ``frequency`` [Hz] (the highest frequency of a sweep).
+
+    Warns (:class:`CoarseMeshWarning`, with the number) below 6 points per
+    wavelength in air or in any medium; warns when the PML is thinner than a
+    quarter wavelength.
+    """
+    _check_frequency(frequency)
+    lam = wavelength(frequency)
+    h = opts.h if opts.h is not None else lam / opts.ppw
+    ppw_air = lam / h
+    if ppw_air < 6.0:
+        warnings.warn(f"mesh too coarse for {frequency:g} Hz: {ppw_air:.2f} points per "
+                      f"wavelength in air (h = {h:.4g} m, order {opts.order}); need >= 6",
+                      CoarseMeshWarning, stacklevel=3)
+    h_media = tuple(h / max(m.slowness, 1.0) for m in scene.media)
+    h_plate = opts.h_plate if opts.h_plate is not None else h / 4
+    if scene.plates:
+        # along the plates the field varies on the scale of the plate spacing
+        ppw_plate = lam / h_plate
+        if ppw_plate < 6.0:
+            warnings.warn(f"h_plate = {h_plate:.4g} m gives {ppw_plate:.2f} points per "
+                          "wavelength along the plates; need >= 6", CoarseMeshWarning,
+                          stacklevel=3)
+    pml = opts.pml_wavelengths * lam
+    if opts.boundary == "pml" and opts.pml_wavelengths < 0.25:
+        warnings.warn(f"pml_wavelengths = {opts.pml_wavelengths:g}: a PML thinner than a "
+                      "quarter wavelength reflects; use >= 0.25", UserWarning, stacklevel=3)
+    sizes = MeshSizes(h=h, h_media=h_media, h_plate=h_plate,
+                      h_obstacle=opts.h_obstacle if opts.h_obstacle is not None else h)
+    return build_mesh(scene, sizes, pml if opts.boundary == "pml" else 0.0,
+                      curved=opts.curved, order=opts.order)
+
+
+@dataclass
+class Solution:
+    """FEM solution(s) at one frequency: ``u`` (ndof, n_rhs) and solver statistics."""
+
+    system: HelmholtzSystem
+    k: float
+    u: CArray
+    residual: NDArray[np.float64]
+    factor_time: float
+    solve_time: float
+    rhs_time: float
+    stats: dict = field(default_factory=dict)
+
+
+class HelmholtzSystem:
+    """Frequency-independent matrices of one meshed scene (assembled once).
+
+    ``k_ref`` [rad/m] sets the PML strength ``beta0`` (use the lowest
+    wavenumber of a sweep: the absorption then only grows with frequency).
+    """
+
+    def __init__(self, sm: SceneMesh, opts: SolverOptions, k_ref: float):
+        from skfem import Basis, ElementTriP1, ElementTriP2, FacetBasis
+
+        t0 = time.perf_counter()
+        self.sm, self.opts, self.k_ref = sm, opts, k_ref
+        self.elem = ElementTriP2() if opts.order == 2 else ElementTriP1()
+        io = opts.intorder or (2 * opts.order + 1)
+        self.intorder = io
+        mesh = sm.mesh
+        self.basis = Basis(mesh, self.elem, intorder=io)
+        L = sm.pml_thickness
+        self.beta0 = (3.0 * math.log(1.0 / opts.pml_reflection) / (2.0 * k_ref * L)
+                      if L > 0 else 0.0)
+        xq = self.basis.global_coordinates().value
+        c = forms.coefficients(sm, xq, self.beta0)
+        self.K = forms.stiffness.assemble(self.basis, **c).tocsr()
+        self.M = forms.mass.assemble(self.basis, m=c["m"]).tocsr()
+        n = self.basis.N
+        self.J = sparse.csr_matrix((n, n), dtype=complex)
+        for (fp, fm), plate in zip(sm.plate_pairs, sm.scene.plates, strict=True):
+            if plate.ell is None:
+                continue
+            bp = FacetBasis(mesh, self.elem, facets=fp, intorder=io)
+            bm = FacetBasis(mesh, self.elem, facets=fm, intorder=io)
+            self.J = self.J + forms.jump_matrix(bp, bm, 1.0 / plate.ell)
+        self.B = None
+        if opts.boundary == "abc":
+            ob = FacetBasis(mesh, self.elem, facets=sm.outer_facets, intorder=io)
+            self.B = forms.mass.assemble(ob, m=np.ones(ob.global_coordinates().value.shape[1:]))
+        # right-hand-side bases: only where the background has a source
+        self.rigid_basis = (FacetBasis(mesh, self.elem, facets=sm.rigid_facets, intorder=io + 2)
+                            if sm.rigid_facets.size else None)
+        med = np.flatnonzero(sm.region >= 0)
+        self.media_basis = Basis(mesh, self.elem, elements=med, intorder=io + 2) if med.size \
+            else None
+        self.media_coef = (forms.coefficients(sm, self.media_basis.global_coordinates().value,
+                                              self.beta0, elements=med)
+                           if med.size else None)
+        self.assembly_time = time.perf_counter() - t0
+
+    @property
+    def ndof(self) -> int:
+        return int(self.basis.N)
+
+    def matrix(self, k: float) -> sparse.csc_matrix:
+        A = self.K - (k * k) * self.M + self.J
+        if self.B is not None:
+            A = A - 1j * k * self.B
+        return A.tocsc()
+
+    def rhs(self, k: float, backgrounds: list) -> CArray:
+        """Right-hand sides (ndof, n) for a list of background fields at wavenumber k."""
+        b = np.zeros((self.ndof, len(backgrounds)), complex)
+        for j, bg in enumerate(backgrounds):
+            if self.rigid_basis is not None:
+                xq = self.rigid_basis.global_coordinates().value
+                _, gx, gy = bg.evaluate(xq[0], xq[1], k)
+                b[:, j] += forms.rhs_rigid.assemble(self.rigid_basis, gx=gx, gy=gy)
+            if self.media_basis is not None:
+                xq = self.media_basis.global_coordinates().value
+                p, gx, gy = bg.evaluate(xq[0], xq[1], k)
+                b[:, j] += forms.rhs_media.assemble(self.media_basis, p=p, gx=gx, gy=gy,
+                                                    k2=k * k, **self.media_coef)
+        return b
+
+    def solve(self, k: float, backgrounds: list | None = None) -> Solution:
+        """Factorise at wavenumber ``k`` and solve for each background (default: the scene's)."""
+        backgrounds = backgrounds or [self.sm.scene.background]
+        t0 = time.perf_counter()
+        b = self.rhs(k, backgrounds)
+        t1 = time.perf_counter()
+        A = self.matrix(k)
+        o = self.opts
+        with single_threaded_blas():
+            lu = splu(A, permc_spec=o.permc_spec, diag_pivot_thresh=o.diag_pivot_thresh,
+                      options=dict(SymmetricMode=o.symmetric_mode))
+            t2 = time.perf_counter()
+            u = lu.solve(b) if np.any(b) else np.zeros_like(b)
+        t3 = time.perf_counter()
+        if not np.all(np.isfinite(u)):
+            raise FloatingPointError("the FEM solution has non-finite values (singular system?)")
+        bn = np.linalg.norm(b, axis=0)
+        res = np.linalg.norm(A @ u - b, axis=0) / np.where(bn > 0, bn, 1.0)
+        if np.any(res > 1e-6):
+            warnings.warn(f"large relative residual {res.max():.2e} of the direct solve",
+                          RuntimeWarning, stacklevel=2)
+        stats = dict(nnz_L=int(lu.L.nnz), nnz_U=int(lu.U.nnz),
+                     lu_memory_bytes=int((lu.L.nnz + lu.U.nnz) * 16 + A.nnz * 16))
+        return Solution(self, k, u, res, t2 - t1, t3 - t2, t1 - t0, stats)
+
+
+def solve_frequency(scene: Scene, frequency: float, **options) -> xr.Dataset:
+    """Solve ``scene`` at ``frequency`` [Hz] and sample the fields on a regular grid.
+
+    Returns a Dataset with complex ``p_total``, ``p_incident``, ``p_scattered``
+    (``= p_total - p_incident``), ``p_background`` (incident plus its image in a
+    rigid ground, if any) and ``p_relative`` (``= p_total - p_background``, the
+    FEM unknown) on coordinates ``x``, ``y`` [m] covering the physical box; NaN
+    only inside obstacles.  Attrs: solver, DOF count, wall times, residual,
+    time convention.  Keyword options: see :class:`SolverOptions`.
+    """
+    _check_frequency(frequency)
+    t0 = time.perf_counter()
+    opts = SolverOptions(**options)
+    sm = mesh_for(scene, frequency, opts)
+    k = wavenumber(frequency)
+    system = HelmholtzSystem(sm, opts, k)
+    sol = system.solve(k)
+    step = opts.grid_step or wavelength(frequency) / 10.0
+    ds = sample_grid(sol, step)
+    ds.attrs.update(solution_attrs(sol, frequency))
+    ds.attrs["wall_time_s"] = time.perf_counter() - t0
+    return ds
+
+
+def solution_attrs(sol: Solution, frequency: float) -> dict:
+    """Solver statistics for Dataset attrs."""
+    s = sol.system
+    return dict(
+        solver=f"scikit-fem P{s.opts.order} Helmholtz, scattered field, SuperLU "
+        f"(permc_spec={s.opts.permc_spec}, SymmetricMode={s.opts.symmetric_mode})",
+        boundary=s.opts.boundary, curved=int(s.sm.curved), order=s.opts.order,
+        n_dof=s.ndof, n_elements=s.sm.n_elements, frequency_hz=float(frequency),
+        wavenumber=float(sol.k), c0=C0, time_convention=TIME_CONVENTION,
+        pml_thickness_m=float(s.sm.pml_thickness), pml_beta0=float(s.beta0),
+        mesh_time_s=float(s.sm.wall_time), assembly_time_s=float(s.assembly_time),
+        factor_time_s=float(sol.factor_time), solve_time_s=float(sol.solve_time),
+        residual=float(np.max(sol.residual)), iterations=1, **sol.stats)
+
+
+def sample_grid(sol: Solution, step: float, column: int = 0) -> xr.Dataset:
+    """Fields of one solution column on a regular grid over the physical box."""
+    sm = sol.system.sm
+    x0, x1, y0, y1 = sm.scene.box
+    nx = int(round((x1 - x0) / step)) + 1
+    ny = int(round((y1 - y0) / step)) + 1
+    xs = np.linspace(x0, x1, nx)
+    ys = np.linspace(y0, y1, ny)
+    X, Y = np.meshgrid(xs, ys)
+    P, valid = probe_matrix(sol.system, X.ravel(), Y.ravel())
+    u = np.full(X.size, np.nan + 1j * np.nan)
+    u[valid] = P @ sol.u[:, column]
+    scene = sm.scene
+    pinc = np.full(X.size, np.nan + 1j * np.nan)
+    pbg = np.full(X.size, np.nan + 1j * np.nan)
+    pinc[valid] = scene.incident(X.ravel()[valid], Y.ravel()[valid], sol.k)
+    pbg[valid] = scene.background(X.ravel()[valid], Y.ravel()[valid], sol.k)
+    shape = X.shape
+    tot = pbg + u
+
+    def var(a, name):
+        return (("y", "x"), a.reshape(shape), dict(units="Pa", long_name=name))
+
+    ds = xr.Dataset(
+        dict(p_total=var(tot, "total pressure (unit incident amplitude)"),
+             p_incident=var(pinc, "incident pressure"),
+             p_scattered=var(tot - pinc, "p_total - p_incident"),
+             p_background=var(pbg, "background: incident plus image in the rigid ground"),
+             p_relative=var(u, "p_total - p_background (FEM unknown)")),
+        coords=dict(x=("x", xs, dict(units="m")), y=("y", ys, dict(units="m"))))
+    _ = REGION_AIR
+    return ds
