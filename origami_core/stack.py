@@ -338,12 +338,15 @@ class Stack:
     def uniform(cls, cell: MiuraCell, link: Link, n_layers: int, nx: int, ny: int,
                 sites_per_panel: int = 1, every: int = 1, **sheet_kw) -> Stack:
         """``n_layers`` identical nx x ny sheets with links on every ``every``-th
-        panel of each even row of every gap (``sites_per_panel`` links along u)."""
+        panel of each even row of every gap (``sites_per_panel`` links along u, at
+        v = 1/3 in even gaps and 2/3 in odd gaps)."""
         if int(n_layers) != n_layers or n_layers < 1:
             raise ValueError(f"n_layers = {n_layers} must be an integer >= 1")
         sheets = [Sheet.rect(nx, ny, **sheet_kw) for _ in range(int(n_layers))]
         us = (np.arange(sites_per_panel) + 0.5) / sites_per_panel
-        sites = [LinkSite(k, i, j, float(u), 0.5)
+        # stagger v by gap parity so that the links above and below a middle layer
+        # do not share hinge points on its two faces
+        sites = [LinkSite(k, i, j, float(u), 1 / 3 if k % 2 == 0 else 2 / 3)
                  for k in range(int(n_layers) - 1) for i in range(0, nx, every)
                  for j in range(0, ny, 2) for u in us]
         return cls(cell, link, sheets, sites)
@@ -359,16 +362,19 @@ class Stack:
         return cls(cell, link, sheets, sites)
 
     # ------------------------------------------------------------------- states
-    def state(self, theta: float, betas: ArrayLike | None = None) -> StackState:
+    def state(self, theta: float, betas: ArrayLike | None = None, *,
+              check_contact: bool = True) -> StackState:
         """The stack at fold angle ``theta`` [rad] with per-gap link angles ``betas``.
 
         ``betas`` defaults to the rigid folding path.  Other values are sway
         states and exist only at theta = 0 for double-branch designs (eta = 0,
         pi/2, pi; Fig. Kinematics Path (i)); anything else, or a theta past the
-        self-locking angle, raises ValueError.
+        self-locking angle, raises ValueError.  ``check_contact=False`` skips the
+        self-locking check (the rigid geometry past contact, e.g. as a reference
+        or starting guess for an elastic model whose sheets may interpenetrate).
         """
         th = float(check_theta(theta))
-        lock = self.link_class.locking_angle
+        lock = self.link_class.locking_angle if check_contact else np.pi / 2
         if th > lock + 1e-12:
             raise ValueError(
                 f"theta = {np.rad2deg(th):g} deg is past the self-locking angle "

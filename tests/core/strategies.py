@@ -1,4 +1,4 @@
-"""Shared Hypothesis strategies for geometry invariants (in the spirit of xarray.testing.strategies)."""
+"""Shared Hypothesis strategies for geometry invariants (as xarray.testing.strategies)."""
 
 import numpy as np
 from hypothesis import strategies as st

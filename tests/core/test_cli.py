@@ -21,7 +21,8 @@ def _bad_case(tmp_path, body):
 @pytest.mark.parametrize("body, message", [
     ("[params]\ngama_deg = 60\n", "unknown key 'gama_deg' in [params]; did you mean 'gamma_deg'?"),
     ("[params]\na = 'four'\n", "[params] a must be a number, got str 'four'"),
-    ("[params]\ngamma_deg = 95\n", "[params] gamma_deg = 95 deg is outside the allowed range (0, 90) deg"),
+    ("[params]\ngamma_deg = 95\n",
+     "[params] gamma_deg = 95 deg is outside the allowed range (0, 90) deg"),
     ("[params]\nn_theta = 2.5\n", "[params] n_theta must be an integer"),
     ("[parms]\na = 1\n", "unknown key 'parms'"),
 ])

@@ -8,15 +8,13 @@ the same vector" is solved by bisection in 40-digit arithmetic (mpmath).
 Nothing here uses the paper's constants c1..c6 or the package's panel_frame.
 """
 
+import mpmath
 import numpy as np
 from hypothesis import given, settings
 
 from origami_core import Link, MiuraCell, contact_margin, locking_angle, sway_angle, top_offset
 
 from .strategies import etas, gammas, lengths, thetas
-
-
-import mpmath
 
 # the two-link closure is ill-conditioned as theta -> pi/2 (both hinges tend to the
 # same line, their angle ~ cos(theta)), so it is solved with 40 significant digits

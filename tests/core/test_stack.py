@@ -94,6 +94,7 @@ def test_bad_states_and_sites():
     locking = Stack.uniform(cell, Link(deg(120), 0.02), 2, 2, 2)
     lock = classify(cell, Link(deg(120), 0.02)).locking_angle
     locking.state(lock)  # exactly at contact is allowed
+    locking.state(lock + 0.01, check_contact=False)  # geometry past contact, on request
     with pytest.raises(ValueError, match="past the self-locking angle"):
         locking.state(lock + 0.01)
     ff = Stack.uniform(cell, Link(deg(60), 0.02), 2, 2, 2)
