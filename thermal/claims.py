@@ -37,13 +37,13 @@ CLAIMS: list[Claim] = [
           _S, "heat_shield_trade", "R_paper_max_linear_deviation", beyond_paper=True,
           expected=0.0, abs_tol=1e-12, figure="R_vs_N.png", paper_figure=_FIG_L),
     Claim("thermal.link_share_n3", "the links carry 3.78 % of the heat at n = 3 per gap "
-          "(the paper: 'negligible')", _S, "heat_shield", "link_share_n3", beyond_paper=True,
+          "(the paper: 'negligible')", _S, "heat_shield_trade", "link_share_n3", beyond_paper=True,
           expected=0.03778, abs_tol=5e-5, figure="R_vs_n.png", paper_figure=_FIG_R),
     Claim("thermal.link_share_n12", "the links carry 13.57 % of the heat at n = 12", _S,
-          "heat_shield", "link_share_n12", beyond_paper=True, expected=0.13575, abs_tol=5e-5,
+          "heat_shield_trade", "link_share_n12", beyond_paper=True, expected=0.13575, abs_tol=5e-5,
           figure="R_vs_n.png", paper_figure=_FIG_R),
     Claim("thermal.link_share_n48", "the links carry 38.59 % of the heat at n = 48: not "
-          "negligible", _S, "heat_shield", "link_share_n48", beyond_paper=True,
+          "negligible", _S, "heat_shield_trade", "link_share_n48", beyond_paper=True,
           expected=0.38585, abs_tol=5e-5, figure="R_vs_n.png", paper_figure=_FIG_R),
     Claim("thermal.solver_equals_formula", "the coupled per-layer Newton solve with constant "
           "eps and k equals Eq. Thermal_R", "new", "heat_shield",
