@@ -1,0 +1,354 @@
+"""The origami ground cloak: design, the core's Stack, and its placement in the scenes.
+
+Stage one of the chain (geometry / design).  :func:`derive_design` turns the
+physical choices (:class:`CloakSpec`: plate tilt, number, spacing, thickness,
+holes, Miura cell, links) into a :class:`CloakDesign`:
+
+1. the perforated plates' effective medium, from the unit-cell FEM
+   (:func:`acoustics.unitcell.plate_cell`) or the end-correction formulas;
+2. the member of the 23.1-deg family of linear ground-cloak maps whose
+   anisotropy equals the plates' (:func:`acoustics.design.design_triangle`);
+3. the scale: the right-half cloak triangle ``(0, H1), (w, 0), (0, H2)`` is
+   exactly ``n_plates`` spacings thick across the plates, one plate in the
+   middle of each layer;
+4. the origami ``Stack`` (:func:`cloak_stack`): one Miura sheet per plate,
+   ``Sheet.rect(nx, ny_k, j0=j0_k, hole_pitch, hole_diameter, thickness)`` whose
+   panels (length ``a`` along the cut at theta = 0) are the largest whole
+   number that fits the chord of its layer with ``clearance`` at both ends, and
+   ``n_links`` links spread over the gaps.
+
+The acoustics never re-types the plate geometry: :func:`plate_polylines` cuts
+``stack.state(theta)`` with :meth:`StackState.cross_section` and maps the cut's
+``(y, z)`` frame into the scene (``y`` along the plate direction, tilted
+``tilt`` below the ground towards +x; ``z`` along its normal), anchored at the
+bottom layer's lattice origin; the left half is the mirror image (one Stack
+per half, both identical).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from origami_core import Link, LinkSite, MiuraCell, Sheet, Stack
+from origami_core.cases import check_range
+
+from .design import (
+    GroundCloakMap,
+    PlateMedium,
+    design_triangle,
+    hole_inertance,
+    impedance_mismatch,
+    slit_inertance,
+)
+from .fields import GaussianBeam, WithImage
+from .scenes import Medium, Plate, Polygon, Scene
+from .unitcell import plate_cell
+
+__all__ = ["CloakSpec", "CloakDesign", "derive_design", "cloak_stack", "plate_polylines",
+           "ground_scene", "object_scene", "cloak_scene", "PLATE_MODELS", "SceneLayout"]
+
+Array = NDArray[np.float64]
+PLATE_MODELS = ("impedance", "homogenised", "ideal", "impedance_slit", "literal_slit", "rigid")
+"""Cloak models: transfer-impedance plates (holes as inertance, default), homogenised
+plate medium, ideal transformation medium, impedance plates with the inertance of
+a 2-D slit of the hole's diameter, plates with literal slit openings (zero
+thickness; check of the impedance model), plates without holes."""
+
+
+@dataclass(frozen=True)
+class CloakSpec:
+    """Physical choices of the cloak (SI units, radians)."""
+
+    tilt: float = np.deg2rad(23.1)
+    n_plates: int = 9
+    d: float = 0.05
+    t: float = 3e-3
+    hole_diameter: float = 8e-3
+    hole_pitch: float = 0.05
+    a: float = 0.05
+    b: float = 0.05
+    gamma: float = np.deg2rad(60.0)
+    eta: float = np.deg2rad(60.0)
+    link_w: float = 0.01
+    link_t: float = 0.6e-3
+    nx: int = 20
+    n_links: int = 80
+    clearance: float = 0.01
+    cell_model: str = "fem"
+
+    def __post_init__(self) -> None:
+        check_range("tilt", np.rad2deg(self.tilt), 0.0, 45.0, lo_open=True, hi_open=True,
+                    unit="deg")
+        check_range("n_plates", self.n_plates, 2)
+        check_range("d", self.d, 0.0, lo_open=True, unit="m")
+        check_range("t", self.t, 0.0, self.d, hi_open=True, unit="m")
+        check_range("hole_diameter", self.hole_diameter, 0.0, self.hole_pitch, lo_open=True,
+                    hi_open=True, unit="m")
+        check_range("clearance", self.clearance, 0.0, unit="m")
+        if self.cell_model not in ("fem", "formula"):
+            raise ValueError(f"cell_model = {self.cell_model!r} is not one of 'fem', 'formula'")
+
+    @property
+    def porosity(self) -> float:
+        """Open-area fraction of the square hole lattice."""
+        return float(np.pi * self.hole_diameter**2 / (4 * self.hole_pitch**2))
+
+
+@dataclass(frozen=True, eq=False)
+class CloakDesign:
+    """A derived cloak (see :func:`derive_design`)."""
+
+    spec: CloakSpec
+    plates: PlateMedium
+    cmap: GroundCloakMap
+    offsets: Array  # normal offsets n . P of the plate lines [m]
+    stack: Stack
+    chords: Array  # (n_plates, 2) s-range of each layer's chord in the triangle [m]
+    ell_formula: float
+    ell_fem: float | None
+    info: dict = field(default_factory=dict)
+
+    @property
+    def u(self) -> Array:
+        """Plate direction of the right half (down towards +x)."""
+        return np.array([np.cos(self.spec.tilt), -np.sin(self.spec.tilt)])
+
+    @property
+    def n(self) -> Array:
+        """Plate normal of the right half (pointing up)."""
+        return np.array([np.sin(self.spec.tilt), np.cos(self.spec.tilt)])
+
+
+def _tri_projection(cmap: GroundCloakMap, n: Array) -> Array:
+    return cmap.half_polygon(+1) @ n
+
+
+def _chord(poly: Array, origin: Array, u: Array) -> tuple[float, float]:
+    """Parameter range s of the line origin + s u inside the convex polygon."""
+    lo, hi = -np.inf, np.inf
+    m = len(poly)
+    centre = poly.mean(axis=0)
+    for i in range(m):  # loop over the 3 edges of a triangle
+        p0, p1 = poly[i], poly[(i + 1) % m]
+        e = p1 - p0
+        nrm = np.array([e[1], -e[0]])
+        if nrm @ (centre - p0) > 0:
+            nrm = -nrm  # outward
+        den = nrm @ u
+        num = nrm @ (p0 - origin)
+        if abs(den) < 1e-15:
+            if num < 0:
+                return np.nan, np.nan
+            continue
+        s = num / den
+        if den > 0:
+            hi = min(hi, s)
+        else:
+            lo = max(lo, s)
+    return lo, hi
+
+
+def cloak_stack(spec: CloakSpec, chords: Array) -> Stack:
+    """The origami Stack of the cloak: one sheet per plate, ``spec.n_links`` links.
+
+    ``chords[k] = (s_lo, s_hi)`` is the room along layer k's line [m]; the
+    sheet gets the panels ``j0 .. j0 + ny - 1`` with ``j0 a >= s_lo + clearance``
+    and ``(j0 + ny) a <= s_hi - clearance`` (the cut at the stack's middle is at
+    a b-crease, where the zig-zag offset of the lattice is zero).
+    """
+    a = spec.a
+    sheets, spans = [], []
+    for k, (lo, hi) in enumerate(chords):
+        j0 = int(np.ceil((lo + spec.clearance) / a - 1e-9))
+        j1 = int(np.floor((hi - spec.clearance) / a + 1e-9))
+        if j1 - j0 < 2:
+            raise ValueError(f"plate {k}: its layer's chord {hi - lo:.3f} m holds fewer than 2 "
+                             f"panels of a = {a:g} m; use a smaller a or clearance")
+        sheets.append(Sheet.rect(spec.nx, j1 - j0, i0=0, j0=j0, hole_pitch=spec.hole_pitch,
+                                 hole_diameter=spec.hole_diameter, thickness=spec.t))
+        spans.append((j0, j1))
+    gaps = spec.n_plates - 1
+    per_gap = np.full(gaps, spec.n_links // gaps)
+    per_gap[: spec.n_links % gaps] += 1
+    sites = []
+    for k in range(gaps):
+        lo = max(spans[k][0], spans[k + 1][0])
+        hi = min(spans[k][1], spans[k + 1][1])
+        rows = [j for j in range(lo, hi) if j % 2 == 0]
+        if not rows:
+            raise ValueError(f"gap {k}: plates {k} and {k + 1} share no even panel row for links")
+        rows = sorted({rows[0], rows[-1]})
+        n_k = int(per_gap[k])
+        counts = [n_k // len(rows) + (r < n_k % len(rows)) for r in range(len(rows))]
+        for j, cnt in zip(rows, counts, strict=True):
+            cols = np.unique(np.linspace(0, spec.nx - 1, cnt + 2)[1:-1].round().astype(int))
+            if cols.size < cnt:
+                raise ValueError(f"gap {k}: {cnt} links do not fit on {spec.nx} panel columns")
+            sites += [LinkSite(k, int(i), int(j)) for i in cols]
+    cell = MiuraCell(spec.a, spec.b, spec.gamma)
+    link = Link(spec.eta, spec.d, spec.link_w, spec.link_t)
+    return Stack(cell, link, sheets, sites)
+
+
+def derive_design(spec: CloakSpec | None = None, **kw) -> CloakDesign:
+    """Derive the triangle, the plate lines and the Stack from ``spec`` (or keywords)."""
+    spec = spec or CloakSpec(**kw)
+    if kw and spec is not None:
+        spec = replace(spec, **kw)
+    ell_formula = hole_inertance(spec.t, spec.hole_diameter, spec.hole_pitch)
+    ell_fem = None
+    if spec.cell_model == "fem":
+        cell = plate_cell("hole", spec.d, spec.t, spec.hole_diameter, spec.hole_pitch)
+        ell_fem = cell.ell
+    ell = ell_fem if ell_fem is not None else ell_formula
+    pm = PlateMedium(spec.d, spec.t, ell, spec.porosity)
+    alpha, c = design_triangle(spec.tilt, pm.anisotropy)
+    n = np.array([np.sin(spec.tilt), np.cos(spec.tilt)])
+    u = np.array([np.cos(spec.tilt), -np.sin(spec.tilt)])
+    unit = GroundCloakMap(1.0, alpha, alpha / (1.0 - c))
+    proj = _tri_projection(unit, n)
+    w = spec.n_plates * spec.d / (proj.max() - proj.min())
+    cmap = GroundCloakMap(w, alpha * w, alpha * w / (1.0 - c))
+    proj = _tri_projection(cmap, n)
+    offsets = proj.min() + (np.arange(spec.n_plates) + 0.5) * spec.d
+    base = proj.min() + 0.5 * spec.d  # layer 0 of the stack sits on this line
+    poly = cmap.half_polygon(+1)
+    chords = np.array([_chord(poly, o * n, u) for o in offsets])
+    stack = cloak_stack(spec, chords)
+    info = dict(alpha=alpha, c=c, w=w, H1=cmap.H1, H2=cmap.H2, base_offset=base,
+                anisotropy=pm.anisotropy, **impedance_mismatch(cmap, pm))
+    return CloakDesign(spec, pm, cmap, offsets, stack, chords, ell_formula, ell_fem, info)
+
+
+def plate_polylines(design: CloakDesign, theta: float = 0.0
+                    ) -> tuple[list[Array], list[Array], object]:
+    """Plate profiles and hole centres of both halves in scene coordinates [m].
+
+    Returns ``(polylines, hole_centres, state)``; the right half's pieces come
+    first, then their mirror images.
+    """
+    state = design.stack.state(theta)
+    cs = state.cross_section()
+    u, n = design.u, design.n
+    base = design.info["base_offset"]
+    right = [yz[:, :1] * u + (base + yz[:, 1:]) * n for yz in cs.polylines]
+    holes = [yz[:, :1] * u + (base + yz[:, 1:]) * n for yz in cs.hole_centres]
+    mirror = np.array([-1.0, 1.0])
+    return (right + [p * mirror for p in right], holes + [h * mirror for h in holes], state)
+
+
+@dataclass(frozen=True)
+class SceneLayout:
+    """Physical box, observation region and beam of the ground scenes [m, rad]."""
+
+    margin_x: float = 1.9
+    margin_y: float = 1.9
+    obs_gap: float = 0.2
+    incidence: float = np.deg2rad(45.0)
+    waist: float = 1.5
+
+    def box(self, design: CloakDesign) -> tuple[float, float, float, float]:
+        X = design.cmap.w + self.margin_x
+        return (-X, X, 0.0, design.cmap.H2 + self.margin_y)
+
+    def observation(self, design: CloakDesign) -> tuple[float, float, float, float]:
+        x0, x1, _, y1 = self.box(design)
+        return (x0, x1, design.cmap.H2 + self.obs_gap, y1)
+
+    def beam(self, incidence: float | None = None) -> GaussianBeam:
+        return GaussianBeam(self.incidence if incidence is None else incidence, self.waist)
+
+
+def ground_scene(design: CloakDesign, layout: SceneLayout, name: str = "ground", **kw) -> Scene:
+    beam = layout.beam()
+    return Scene(name=name, box=layout.box(design), incident=beam, background=WithImage(beam),
+                 ground=True, observation=layout.observation(design), **kw)
+
+
+def object_scene(design: CloakDesign, layout: SceneLayout) -> Scene:
+    """The bare triangular object on the ground."""
+    return ground_scene(design, layout, "object",
+                        obstacles=(Polygon(tuple(map(tuple, design.cmap.object_polygon()))),))
+
+
+def _volume_media(design: CloakDesign) -> tuple[Medium, ...]:
+    """Cloak halves with the plates' volume correction (along-plate density
+    ``d / (d - t)``, bulk modulus ``kappa``), for crack models of plates with
+    thickness (the inertance across is carried by the cracks)."""
+    pm, tilt = design.plates, design.spec.tilt
+    out = []
+    for side in (+1, -1):
+        ang = -side * tilt
+        r = (1.0 / pm.rho_par - 1.0) * np.outer([np.cos(ang), np.sin(ang)],
+                                                [np.cos(ang), np.sin(ang)]) + np.eye(2)
+        out.append(Medium(Polygon(tuple(map(tuple, design.cmap.half_polygon(side)))),
+                          tuple(map(tuple, r)), 1.0 / pm.kappa, name=f"plate_volume_{side:+d}"))
+    return tuple(out)
+
+
+def _split_at_holes(line: Array, holes: Array, width: float) -> list[Array]:
+    """Pieces of a straight polyline with gaps of ``width`` centred at ``holes``."""
+    p0, p1 = line[0], line[-1]
+    L = np.linalg.norm(p1 - p0)
+    e = (p1 - p0) / L
+    s = np.sort((holes - p0) @ e)
+    cuts = np.concatenate([[0.0], np.ravel(np.column_stack([s - width / 2, s + width / 2])),
+                           [L]])
+    pieces = cuts.reshape(-1, 2)
+    return [np.array([p0 + a * e, p0 + b * e]) for a, b in pieces if b - a > 1e-6]
+
+
+def cloak_scene(design: CloakDesign, layout: SceneLayout, model: str = "impedance",
+                theta: float = 0.0, plate_volume: bool | None = None,
+                slit_width: float | None = None) -> Scene:
+    """The object covered by the cloak of ``model`` (see :data:`PLATE_MODELS`).
+
+    ``plate_volume`` (default: True for the impedance models at theta = 0) adds
+    the plates' volume correction as a medium over the cloak triangles.
+    ``slit_width`` sets the openings of ``"literal_slit"`` (default: the hole
+    diameter, i.e. the naive 2-D reading of a hole).
+    """
+    if model not in PLATE_MODELS:
+        raise ValueError(f"model = {model!r} is not one of {', '.join(PLATE_MODELS)}")
+    obj = (Polygon(tuple(map(tuple, design.cmap.object_polygon()))),)
+    cm, pm, spec = design.cmap, design.plates, design.spec
+    name = f"cloak_{model}"
+    if model in ("ideal", "homogenised"):
+        if theta != 0.0:
+            raise ValueError(f"model = {model!r} describes the deployed cloak only (theta = 0)")
+        media = []
+        for side in (+1, -1):
+            poly = Polygon(tuple(map(tuple, cm.half_polygon(side))))
+            if model == "ideal":
+                media.append(Medium(poly, tuple(map(tuple, cm.rho_inv(side))), cm.kappa_inv,
+                                    name=f"ideal_{side:+d}"))
+            else:
+                media.append(Medium(poly, tuple(map(tuple, pm.rho_inv(-side * spec.tilt))),
+                                    1.0 / pm.kappa, name=f"plates_{side:+d}"))
+        return ground_scene(design, layout, name, obstacles=obj, media=tuple(media))
+    lines, holes, _ = plate_polylines(design, theta)
+    if plate_volume is None:
+        plate_volume = model in ("impedance", "impedance_slit") and theta == 0.0
+    if model == "impedance":
+        ell = pm.crack_ell if plate_volume else pm.ell
+    elif model == "impedance_slit":
+        ell = slit_inertance(spec.t, spec.hole_diameter, spec.hole_pitch)
+        ell = ell - spec.t if plate_volume else ell
+    elif model == "literal_slit":
+        width = spec.hole_diameter if slit_width is None else slit_width
+        pieces = []
+        for k, (ln, hc) in enumerate(zip(lines, holes, strict=True)):
+            if len(ln) != 2:
+                raise ValueError("literal_slit needs straight plates (the deployed state)")
+            pieces += [Plate(tuple(map(tuple, p)), None, name=f"plate{k}.{i}")
+                       for i, p in enumerate(_split_at_holes(ln, hc, width))]
+        return ground_scene(design, layout, name, obstacles=obj, plates=tuple(pieces))
+    else:  # rigid
+        ell = None
+    plates = tuple(Plate(tuple(map(tuple, ln)), ell, name=f"plate{k}")
+                   for k, ln in enumerate(lines))
+    media = _volume_media(design) if plate_volume else ()
+    return ground_scene(design, layout, name, obstacles=obj, plates=plates, media=media)
