@@ -58,7 +58,7 @@ def check_range(
     >>> check_range("a", -1.0, 0.0, lo_open=True, unit="m")
     Traceback (most recent call last):
     ...
-    origami_core.cases.CaseError: a = -1.0 m is outside the allowed range (0, inf) m
+    origami_core.cases.CaseError: a = -1 m is outside the allowed range (0, inf) m
     """
     import numpy as np
 
