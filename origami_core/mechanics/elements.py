@@ -34,8 +34,14 @@ Dihedral hinge
         d g_c/dc =  |b| P(n) [b]x,     d g_c/db = n b^T/(|n|^2 |b|) - |b| P(n) [c]x,
         d^2 phi/db^2 = -(g_a dA/db^T + A dg_a/db + g_c dB/db^T + B dg_c/db).
 
-    The nodal Hessian is ``T^T H_abc T`` with the constant 9 x 12 map T.  The
-    tests check all of this against central finite differences.
+    The nodal Hessian follows from the chain rule through the constant map
+    ``(a, b, c) = T (x_i, x_j, x_k, x_l)`` (e.g. ``H_jk = -(H_ab + H_bb + H_bc)``); the
+    wing-wing block (i, l) is zero.  Every ``P(v)[w]x`` above has w orthogonal to v, so
+    ``[w]x = (v s^T - s v^T)/|v|^2`` with ``s = v x w`` and ``P(v)[w]x =
+    -(v s^T + s v^T)/|v|^4``: the Hessian is a sum of outer products of the edge
+    vectors, which is what :func:`dihedral_blocks` evaluates (nine 3 x 3 node blocks,
+    no 12 x 12 matrix products).  The tests check all of this against central finite
+    differences.
 """
 
 from __future__ import annotations
@@ -43,36 +49,16 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["bar_lengths", "dihedral_angles", "wrap_to_pi"]
+__all__ = ["bar_lengths", "dihedral_angles", "dihedral_blocks", "hinge_spring_tangent",
+           "wrap_to_pi", "HINGE_BLOCKS", "TANGENT_BLOCKS"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-
-# (a, b, c) = T (x_i, x_j, x_k, x_l): a = x_i - x_j, b = x_k - x_j, c = x_k - x_l
-_T4 = np.array([[1.0, -1.0, 0.0, 0.0],
-                [0.0, -1.0, 1.0, 0.0],
-                [0.0, 0.0, 1.0, -1.0]])
-_T = np.kron(_T4, np.eye(3))  # (9, 12)
 
 
 def wrap_to_pi(angle: Array) -> Array:
     """Map angles [rad] into (-pi, pi]."""
     return np.pi - np.mod(np.pi - np.asarray(angle), 2.0 * np.pi)
-
-
-def _cross_matrix(v: Array) -> Array:
-    """[v]x for each row of ``v`` (shape (n, 3)) -> (n, 3, 3), with [v]x w = v x w."""
-    z = np.zeros(v.shape[0])
-    return np.stack([np.stack([z, -v[:, 2], v[:, 1]], -1),
-                     np.stack([v[:, 2], z, -v[:, 0]], -1),
-                     np.stack([-v[:, 1], v[:, 0], z], -1)], axis=1)
-
-
-def _rank_projector(v: Array) -> Array:
-    """P(v) = (I - 2 v v^T / |v|^2) / |v|^2, the derivative of v/|v|^2; (n, 3, 3)."""
-    vv = np.einsum("ni,ni->n", v, v)
-    outer = np.einsum("ni,nj->nij", v, v)
-    return (np.eye(3)[None] - 2.0 * outer / vv[:, None, None]) / vv[:, None, None]
 
 
 def bar_lengths(x: Array, bars: IntArray, order: int = 0
@@ -128,54 +114,162 @@ def dihedral_angles(x: Array, hinges: IntArray, order: int = 0
     >>> float(dihedral_angles(x, np.array([[0, 1, 2, 3]]))[0][0] / np.pi)
     1.0
     """
-    xi, xj, xk, xl = (x[hinges[:, q]] for q in range(4))
+    phi, grad, blocks = _dihedral(np.ascontiguousarray(np.asarray(x, float).T), hinges, order)
+    if order == 0:
+        return (phi,)
+    grad = grad.T
+    if order == 1:
+        return phi, grad
+    hess = np.zeros((phi.size, 4, 3, 4, 3))
+    for (p, q), blk in zip(HINGE_BLOCKS, np.moveaxis(blocks, -1, 0).swapaxes(0, 1), strict=True):
+        hess[:, p, :, q, :] = blk
+        if p != q:
+            hess[:, q, :, p, :] = np.swapaxes(blk, 1, 2)
+    hess = hess.reshape(-1, 12, 12)
+    hess = 0.5 * (hess + np.swapaxes(hess, 1, 2))  # exact symmetry (equal up to rounding)
+    return phi, grad, hess
+
+
+def dihedral_blocks(xT: Array, hinges: IntArray) -> tuple[Array, Array, Array]:
+    """Angles, gradients and the nine non-zero Hessian node blocks of hinges.
+
+    Component-major ("structure of arrays") layout, so that every operation runs
+    over the hinges as the contiguous last axis.
+
+    Parameters
+    ----------
+    xT : (3, n_nodes) nodal coordinates [m] (the transpose of ``x``).
+    hinges : (n_hinges, 4) node indices.
+
+    Returns
+    -------
+    phi : (n_hinges,) [rad]; grad : (12, n_hinges) [1/m];
+    blocks : (9, 3, 3, n_hinges) [1/m^2], block ``(p, q)`` of :data:`HINGE_BLOCKS`
+        is ``d^2 phi / dx_p dx_q^T`` for nodes p, q in 0..3 = (i, j, k, l).
+    """
+    return _dihedral(xT, hinges, 2)
+
+
+# node blocks (p, q), p <= q, of the hinge Hessian that can be non-zero (the wing-wing
+# block (i, l) vanishes: phi is a sum of a function of (a, b) and one of (b, c))
+HINGE_BLOCKS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (1, 3), (2, 2), (2, 3), (3, 3))
+# the tangent of a hinge spring also has the wing-wing block (material part only)
+TANGENT_BLOCKS = (*HINGE_BLOCKS, (0, 3))
+_TP = np.array([p for p, _ in TANGENT_BLOCKS])
+_TQ = np.array([q for _, q in TANGENT_BLOCKS])
+
+
+def _cross(u: Array, v: Array) -> Array:
+    """Cross products of (3, n) arrays."""
+    return np.stack([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                     u[0] * v[1] - u[1] * v[0]])
+
+
+def _o(u: Array, v: Array) -> Array:
+    """Outer products (3, 3, n) of (3, n) arrays."""
+    return u[:, None] * v[None]
+
+
+def hinge_spring_tangent(xT: Array, hinges: IntArray, k: Array, phi0: Array,
+                         geometric: bool = True) -> tuple[Array, Array, Array, Array]:
+    """Rotational springs ``k/2 wrap(phi - phi0)^2``: moment, force and tangent blocks.
+
+    Component-major layout as :func:`dihedral_blocks`.  Returns ``phi`` (n,) [rad],
+    ``grad`` (12, n) [1/m], the moments ``s = k wrap(phi - phi0)`` (n,) [N m] and the
+    ten tangent node blocks (10, 3, 3, n) [N/m]: ``k g_p g_q^T + s H_pq`` for the
+    nine :data:`HINGE_BLOCKS` and, last, the wing-wing block ``k g_i g_l^T``.
+    """
+    phi, grad, _ = _dihedral(xT, hinges, 1)
+    s = k * wrap_to_pi(phi - phi0)
+    g = (np.sqrt(k) * grad).reshape(4, 3, -1)
+    out = g[_TP][:, :, None] * g[_TQ][:, None, :]
+    if geometric:
+        _dihedral(xT, hinges, 2, scale=s, out=out[:9], reuse=(phi, grad))
+    return phi, grad, s, out
+
+
+def _dihedral(xT: Array, hinges: IntArray, order: int, scale: Array | None = None,
+              out: Array | None = None, reuse: tuple[Array, Array] | None = None):
+    """Core of the dihedral routines; with ``scale`` (n_h,) and ``out`` the Hessian
+    blocks times ``scale`` are added to ``out``, which is returned in their place;
+    ``reuse`` = (phi, grad) already computed."""
+    xi, xj, xk, xl = (xT[:, hinges[:, q]] for q in range(4))
     a = xi - xj
     b = xk - xj
     c = xk - xl
-    m = np.cross(a, b)
-    n = np.cross(b, c)
-    mm = np.einsum("ni,ni->n", m, m)
-    nn = np.einsum("ni,ni->n", n, n)
-    bb = np.einsum("ni,ni->n", b, b)
+    m = _cross(a, b)
+    n = _cross(b, c)
+    mm = np.sum(m * m, axis=0)
+    nn = np.sum(n * n, axis=0)
+    bb = np.sum(b * b, axis=0)
     lb = np.sqrt(bb)
     if np.any(mm <= 1e-30 * bb**2) or np.any(nn <= 1e-30 * bb**2):
         raise ValueError("dihedral_angles: a wing node lies on its hinge axis "
                          "(degenerate triangle)")
-    sin_part = np.einsum("ni,ni->n", np.cross(m, n), b) / lb
-    cos_part = np.einsum("ni,ni->n", m, n)
-    phi = np.mod(np.arctan2(sin_part, cos_part), 2.0 * np.pi)
+    if reuse is None:
+        phi = np.mod(np.arctan2(np.sum(_cross(m, n) * b, axis=0) / lb, np.sum(m * n, axis=0)),
+                     2.0 * np.pi)
+    else:
+        phi, grad = reuse
     if order == 0:
-        return (phi,)
-    ga = (lb / mm)[:, None] * m
-    gc = (lb / nn)[:, None] * n
-    A = np.einsum("ni,ni->n", a, b) / bb
-    B = np.einsum("ni,ni->n", c, b) / bb
-    gb = -(A[:, None] * ga + B[:, None] * gc)
-    g_abc = np.concatenate([ga, gb, gc], axis=1)  # (nh, 9)
-    grad = g_abc @ _T
+        return phi, None, None
+    ga = (lb / mm) * m
+    gc = (lb / nn) * n
+    A = np.sum(a * b, axis=0) / bb
+    B = np.sum(c * b, axis=0) / bb
+    if reuse is None:
+        gb = -(A * ga + B * gc)
+        grad = np.concatenate([ga, -(ga + gb), gb + gc, -gc])
     if order == 1:
-        return phi, grad
-    Pm = _rank_projector(m)
-    Pn = _rank_projector(n)
-    Xa, Xb, Xc = _cross_matrix(a), _cross_matrix(b), _cross_matrix(c)
-    lbv = lb[:, None, None]
-    Haa = -lbv * (Pm @ Xb)
-    Hab = (np.einsum("ni,nj->nij", m, b) / (mm * lb)[:, None, None] + lbv * (Pm @ Xa))
-    Hcc = lbv * (Pn @ Xb)
-    Hcb = (np.einsum("ni,nj->nij", n, b) / (nn * lb)[:, None, None] - lbv * (Pn @ Xc))
-    dA = a / bb[:, None] - 2.0 * (A / bb)[:, None] * b
-    dB = c / bb[:, None] - 2.0 * (B / bb)[:, None] * b
-    Hbb = -(np.einsum("ni,nj->nij", ga, dA) + A[:, None, None] * Hab
-            + np.einsum("ni,nj->nij", gc, dB) + B[:, None, None] * Hcb)
-    # d(g_b)/da = -(A dg_a/da + g_a dA/da^T), dA/da = b/|b|^2 ; likewise for c
-    Hba = -(A[:, None, None] * Haa + np.einsum("ni,nj->nij", ga, b / bb[:, None]))
-    Hbc = -(B[:, None, None] * Hcc + np.einsum("ni,nj->nij", gc, b / bb[:, None]))
-    Z = np.zeros_like(Haa)
-    H = np.concatenate([
-        np.concatenate([Haa, Hab, Z], axis=2),
-        np.concatenate([Hba, Hbb, Hbc], axis=2),
-        np.concatenate([Z, Hcb, Hcc], axis=2),
-    ], axis=1)
-    H = 0.5 * (H + np.swapaxes(H, 1, 2))  # exact symmetry (equal up to rounding)
-    hess = np.einsum("ap,nab,bq->npq", _T, H, _T, optimize=True)
-    return phi, grad, hess
+        return phi, grad, None
+    return phi, grad, _hessian_blocks(a, b, c, m, n, mm, nn, bb, lb, ga, gc, A, B, scale, out)
+
+
+def _hessian_blocks(a, b, c, m, n, mm, nn, bb, lb, ga, gc, A, B, scale=None,
+                    out: Array | None = None) -> Array:
+    """The nine node blocks (9, 3, 3, n_h) of the dihedral Hessian (order HINGE_BLOCKS).
+
+    Closed forms (module docstring) with the cross-product matrices written as
+    outer products: for v orthogonal to m, ``[v]x = (m w^T - w m^T)/|m|^2``,
+    ``w = m x v``, so ``P(m)[v]x = -(m w^T + w m^T)/|m|^4``.  With ``scale`` (n_h,)
+    the blocks are multiplied by it (on the vectors, before the outer products) and
+    with ``out`` (9, 3, 3, n_h) they are added to it.
+    """
+    s = 1.0 if scale is None else scale
+    u_b = _cross(m, b)
+    u_a = _cross(m, a)
+    w_b = _cross(n, b)
+    w_c = _cross(n, c)
+    mm2 = s * lb / mm**2
+    nn2 = s * lb / nn**2
+    Haa = _o(m, mm2 * u_b)
+    Haa += np.swapaxes(Haa, 0, 1)
+    Hab = _o(m, mm2 * u_a)
+    Hab = _o(m, b * (s / (mm * lb))) - Hab - np.swapaxes(Hab, 0, 1)
+    Hcc = _o(n, nn2 * w_b)
+    Hcc = -(Hcc + np.swapaxes(Hcc, 0, 1))
+    Hcb = _o(n, nn2 * w_c)
+    Hcb = _o(n, b * (s / (nn * lb))) + Hcb + np.swapaxes(Hcb, 0, 1)
+    dA = (a - 2.0 * A * b) * (s / bb)
+    dB = (c - 2.0 * B * b) * (s / bb)
+    Hbb = _o(ga, dA)
+    Hbb += _o(gc, dB)
+    Hbb += A * Hab
+    Hbb += B * Hcb
+    Hbb *= -1.0
+    Hbc = np.swapaxes(Hcb, 0, 1)
+    HabT = np.swapaxes(Hab, 0, 1)
+    blocks = (Haa,                          # (i, i)
+              -(Haa + Hab),                 # (i, j)
+              Hab,                          # (i, k)
+              Haa + Hab + HabT + Hbb,       # (j, j)
+              -(Hab + Hbb + Hbc),           # (j, k)
+              Hbc,                          # (j, l)
+              Hbb + Hbc + Hcb + Hcc,        # (k, k)
+              -(Hbc + Hcc),                 # (k, l)
+              Hcc)                          # (l, l)
+    if out is None:
+        return np.stack(blocks)
+    for q, blk in enumerate(blocks):
+        out[q] += blk
+    return out

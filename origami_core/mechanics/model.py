@@ -11,10 +11,15 @@ taken modulo 2 pi, ``wrap(phi - phi0)`` in (-pi, pi], so the energy is smooth
 wherever a hinge stays less than half a turn from its rest angle, including the
 passage of phi through pi and through 0 = 2 pi.
 
-Assembly is vectorised: element Hessians (n_el, m, m) are scattered into a CSR
-matrix through an index map computed once per set of free DOFs
-(:class:`SparseAssembler`), so each Newton iteration costs one element
-evaluation, one ``np.bincount`` and one factorisation.
+Assembly is vectorised and pattern-based: the symmetric tangent is stored as its
+upper triangle on a sparsity pattern computed once per set of free DOFs
+(:class:`SparseAssembler`).  Element matrices are produced as 3 x 3 node blocks
+(bars: one block ``h``, placed as ``[[h, -h], [-h, h]]``; hinges: the nine blocks
+of :func:`~origami_core.mechanics.elements.dihedral_blocks`), and a precomputed
+scatter map sends every block entry to its position in the upper-triangle data
+array, so each Newton iteration costs one element evaluation and two
+``np.bincount`` calls; no COO/CSR conversion.  :mod:`.solvers` maps that data to
+the layout of the factorisation it uses (dense, banded or sparse LU).
 """
 
 from __future__ import annotations
@@ -25,7 +30,13 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from .elements import bar_lengths, dihedral_angles, wrap_to_pi
+from .elements import (
+    TANGENT_BLOCKS,
+    bar_lengths,
+    dihedral_angles,
+    hinge_spring_tangent,
+    wrap_to_pi,
+)
 
 __all__ = ["BarHingeModel", "SparseAssembler", "HINGE_FOLD", "HINGE_BEND", "HINGE_LINK"]
 
@@ -38,40 +49,78 @@ HINGE_LINK = 2  # folding hinge between a link and a sheet panel
 
 
 class SparseAssembler:
-    """Scatter element matrices into the free-DOF block of a global CSR matrix.
+    """Upper-triangle sparsity pattern of the free-DOF tangent and its scatter maps.
 
     Parameters
     ----------
-    elem_dofs : list of (n_el, m) global DOF indices of each element group.
+    bars : (n_bars, 2) and hinges : (n_hinges, 4) node indices.
     free : (n_dof,) bool mask of free DOFs.
+
+    Attributes
+    ----------
+    n_free, nnz : size of the free block and number of stored upper entries.
+    rows, cols : (nnz,) free-DOF indices of the stored entries (rows <= cols),
+        sorted by (row, col).
+    bar_index, hinge_index : flat maps from the entries of the bar blocks
+        (3, 3, 3, n_bars) and hinge blocks (10, 3, 3, n_hinges) to 0..nnz-1, or to
+        the dummy slot ``nnz`` (fixed DOFs, lower entries of diagonal blocks).
     """
 
-    def __init__(self, elem_dofs: list[IntArray], free: NDArray[np.bool_]) -> None:
+    def __init__(self, bars: IntArray, hinges: IntArray, free: NDArray[np.bool_]) -> None:
         n_dof = free.size
         index = np.full(n_dof, -1, dtype=np.int64)
         index[free] = np.arange(int(free.sum()))
-        self.n_free = int(free.sum())
-        rows, cols = [], []
-        for dofs in elem_dofs:
-            fi = index[dofs]
-            m = dofs.shape[1]
-            rows.append(np.repeat(fi, m, axis=1).ravel())
-            cols.append(np.tile(fi, (1, m)).ravel())
-        r = np.concatenate(rows)
-        c = np.concatenate(cols)
-        self.keep = (r >= 0) & (c >= 0)
-        key = r[self.keep] * self.n_free + c[self.keep]
-        uniq, self.inverse = np.unique(key, return_inverse=True)
-        self.nnz = uniq.size
-        urow = uniq // self.n_free
-        self.indices = (uniq % self.n_free).astype(np.int32)
-        self.indptr = np.searchsorted(urow, np.arange(self.n_free + 1)).astype(np.int32)
+        self.free = free.copy()
+        self.n_free = n = int(free.sum())
+        r3 = np.arange(3)
 
-    def matrix(self, blocks: list[Array]) -> sp.csr_matrix:
-        """CSR matrix (n_free, n_free) from element matrices in the order of ``elem_dofs``."""
-        vals = np.concatenate([b.reshape(-1) for b in blocks])[self.keep]
-        data = np.bincount(self.inverse, weights=vals, minlength=self.nnz)
-        return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n_free,) * 2)
+        def block_dofs(nodes: IntArray, pairs: tuple[tuple[int, int], ...]):
+            p = np.array([pq[0] for pq in pairs])
+            q = np.array([pq[1] for pq in pairs])
+            R = index[3 * nodes[:, p, None, None] + r3[None, None, :, None]]
+            C = index[3 * nodes[:, q, None, None] + r3[None, None, None, :]]
+            R, C = np.broadcast_arrays(R, C)
+            lower = (p == q)[None, :, None, None] & (r3[:, None] > r3[None, :])[None, None]
+            drop = (R < 0) | (C < 0) | lower
+            # element-last layout (block, 3, 3, element), as the model produces the blocks
+            lo, hi, drop = (np.moveaxis(v, 0, -1) for v in (np.minimum(R, C), np.maximum(R, C),
+                                                             drop))
+            return lo, hi, drop
+
+        rb, cb, db = block_dofs(bars, ((0, 0), (1, 1), (0, 1)))
+        rh, ch, dh = block_dofs(hinges, TANGENT_BLOCKS)
+        kb = (rb * n + cb).ravel()
+        kh = (rh * n + ch).ravel()
+        keep_b, keep_h = ~db.ravel(), ~dh.ravel()
+        uniq, inv = np.unique(np.concatenate([kb[keep_b], kh[keep_h]]), return_inverse=True)
+        self.nnz = uniq.size
+        self.rows = uniq // max(n, 1)
+        self.cols = uniq % max(n, 1)
+        self.bar_index = np.full(kb.size, self.nnz, dtype=np.int64)
+        self.bar_index[keep_b] = inv[: int(keep_b.sum())]
+        self.hinge_index = np.full(kh.size, self.nnz, dtype=np.int64)
+        self.hinge_index[keep_h] = inv[int(keep_b.sum()):]
+        self._csc = None
+
+    def data(self, bar_blocks: Array, hinge_blocks: Array) -> Array:
+        """Upper-triangle values (nnz,) from bar (3, 3, 3, n_b) and hinge (10, 3, 3, n_h) blocks."""
+        m = self.nnz + 1
+        out = np.bincount(self.hinge_index, hinge_blocks.reshape(-1), m).astype(float, copy=False)
+        out += np.bincount(self.bar_index, bar_blocks.reshape(-1), m)
+        return out[: self.nnz]
+
+    def csc(self, data: Array) -> sp.csc_matrix:
+        """The full symmetric matrix (n_free, n_free) as CSC from upper-triangle ``data``."""
+        if self._csc is None:
+            off = self.rows != self.cols
+            r = np.concatenate([self.rows, self.cols[off]])
+            c = np.concatenate([self.cols, self.rows[off]])
+            src = np.concatenate([np.arange(self.nnz), np.flatnonzero(off)])
+            order = np.lexsort((r, c))
+            indptr = np.searchsorted(c[order], np.arange(self.n_free + 1))
+            self._csc = (src[order], r[order].astype(np.int32), indptr.astype(np.int32))
+        src, indices, indptr = self._csc
+        return sp.csc_matrix((data[src], indices, indptr), shape=(self.n_free,) * 2)
 
 
 @dataclass
@@ -112,6 +161,8 @@ class BarHingeModel:
             self.phi0 = dihedral_angles(self.X0, self.hinges)[0]
         self._bar_dofs = (3 * self.bars[:, :, None] + np.arange(3)).reshape(-1, 6)
         self._hinge_dofs = (3 * self.hinges[:, :, None] + np.arange(3)).reshape(-1, 12)
+        self._bar_dofs_T = np.ascontiguousarray(self._bar_dofs.T).ravel()
+        self._hinge_dofs_T = np.ascontiguousarray(self._hinge_dofs.T).ravel()
         self._assemblers: dict[bytes, SparseAssembler] = {}
 
     # ---------------------------------------------------------------- sizes
@@ -131,7 +182,7 @@ class BarHingeModel:
     def assembler(self, free: NDArray[np.bool_]) -> SparseAssembler:
         key = np.packbits(free).tobytes()
         if key not in self._assemblers:
-            self._assemblers[key] = SparseAssembler([self._bar_dofs, self._hinge_dofs], free)
+            self._assemblers[key] = SparseAssembler(self.bars, self.hinges, free)
         return self._assemblers[key]
 
     # ---------------------------------------------------------------- physics
@@ -153,25 +204,49 @@ class BarHingeModel:
                 + np.bincount(self._hinge_dofs.ravel(), fh.ravel(), self.n_dof))
 
     def force_and_tangent(self, x: Array, free: NDArray[np.bool_], geometric: bool = True
-                          ) -> tuple[Array, sp.csr_matrix]:
-        """Internal force (n_dof,) and tangent stiffness on the free DOFs (CSR) [N/m].
+                          ) -> tuple[Array, sp.csc_matrix]:
+        """Internal force (n_dof,) and tangent stiffness on the free DOFs (CSC) [N/m].
 
         ``geometric=False`` drops the stress (geometric) terms: the material
         stiffness ``sum k g g^T``, which is the full tangent at a stress-free state.
         """
-        L, gL, hL = bar_lengths(x, self.bars, 2)
-        phi, gp, hp = dihedral_angles(x, self.hinges, 2)
-        sb = self.k_bar * (L - self.L0)
-        sh = self.k_hinge * wrap_to_pi(phi - self.phi0)
-        f = (np.bincount(self._bar_dofs.ravel(), (sb[:, None] * gL).ravel(), self.n_dof)
-             + np.bincount(self._hinge_dofs.ravel(), (sh[:, None] * gp).ravel(), self.n_dof))
-        Kb = self.k_bar[:, None, None] * np.einsum("ni,nj->nij", gL, gL)
-        Kh = self.k_hinge[:, None, None] * np.einsum("ni,nj->nij", gp, gp)
-        if geometric:
-            Kb = Kb + sb[:, None, None] * hL
-            Kh = Kh + sh[:, None, None] * hp
-        return f, self.assembler(free).matrix([Kb, Kh])
+        f, data, asm = self.force_and_tangent_data(x, free, geometric)
+        return f, asm.csc(data)
 
-    def stiffness(self, free: NDArray[np.bool_]) -> sp.csr_matrix:
+    def force_and_tangent_data(self, x: Array, free: NDArray[np.bool_], geometric: bool = True
+                               ) -> tuple[Array, Array, SparseAssembler]:
+        """Internal force (n_dof,) and the tangent's upper-triangle data on the free DOFs.
+
+        The data is on the pattern of ``self.assembler(free)``: the fast path of the
+        solvers (no sparse-matrix object is built).  All element arrays are
+        component-major, with the elements along the contiguous last axis.
+        """
+        asm = self.assembler(free)
+        xT = np.ascontiguousarray(x.T)
+        d = xT[:, self.bars[:, 1]] - xT[:, self.bars[:, 0]]
+        L = np.sqrt(np.sum(d * d, axis=0))
+        if np.any(L <= 0.0):
+            raise ValueError("bar_lengths: a bar has zero length (coincident nodes)")
+        e = d / L
+        sb = self.k_bar * (L - self.L0)
+        phi, gp, sh, hinge_blocks = hinge_spring_tangent(xT, self.hinges, self.k_hinge,
+                                                         self.phi0, geometric)
+        fb = sb * e
+        f = np.bincount(self._bar_dofs_T, np.concatenate([-fb, fb]).ravel(), self.n_dof)
+        f += np.bincount(self._hinge_dofs_T, (sh * gp).ravel(), self.n_dof)
+        # bar block h = k e e^T + (s / L)(I - e e^T), placed as [[h, -h], [-h, h]]
+        ee = e[:, None] * e[None]
+        bar_blocks = np.empty((3, 3, 3, L.size))
+        if geometric:
+            sl = sb / L
+            np.multiply(self.k_bar - sl, ee, out=bar_blocks[0])
+            bar_blocks[0, [0, 1, 2], [0, 1, 2]] += sl
+        else:
+            np.multiply(self.k_bar, ee, out=bar_blocks[0])
+        bar_blocks[1] = bar_blocks[0]
+        np.negative(bar_blocks[0], out=bar_blocks[2])
+        return f, asm.data(bar_blocks, hinge_blocks), asm
+
+    def stiffness(self, free: NDArray[np.bool_]) -> sp.csc_matrix:
         """Linear stiffness at the stress-free reference state X0 (free DOFs) [N/m]."""
         return self.force_and_tangent(self.X0, free, geometric=False)[1]

@@ -23,17 +23,20 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
+from scipy.linalg import get_lapack_funcs
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from .model import BarHingeModel
+from .model import BarHingeModel, SparseAssembler
 
-__all__ = ["ConvergenceError", "SingularStiffnessError", "factorize", "solve_linear",
-           "newton", "mgdcm", "PathResult"]
+__all__ = ["ConvergenceError", "SingularStiffnessError", "factorize", "factorize_data",
+           "Factorization", "solve_linear", "newton", "mgdcm", "PathResult"]
 
 Array = NDArray[np.float64]
 
@@ -46,36 +49,216 @@ class SingularStiffnessError(ValueError):
     """The free-DOF stiffness is singular: a mechanism or rigid motion is left unconstrained."""
 
 
-def factorize(K: sp.spmatrix, what: str = "stiffness", rcond: float = 1e-13):
+_DEBUG = False
+BLAS_THREADS = 1  # threads of scipy's OpenBLAS inside the dense/banded factorisations
+BAND_MAX_FLOPS = 1.5e9  # banded Cholesky (n kd^2) up to this cost ("auto"), else SuperLU
+
+
+class Factorization:
+    """A factorised tangent: ``solve(rhs)`` for (n,) or (n, k) right-hand sides.
+
+    ``method``: "dense-cholesky", "dense-lu", "banded-cholesky" or "superlu";
+    ``positive_definite``: True where a Cholesky factorisation succeeded (a stable
+    equilibrium), False where the LU fallback was needed, None where not tested.
+    """
+
+    def __init__(self, method: str, solve: Callable[[Array], Array],
+                 positive_definite: bool | None) -> None:
+        self.method = method
+        self._solve = solve
+        self.positive_definite = positive_definite
+
+    def solve(self, rhs: Array) -> Array:
+        return self._solve(np.asarray(rhs, dtype=float))
+
+
+def _singular(what: str, ratio: float, rcond: float) -> SingularStiffnessError:
+    return SingularStiffnessError(
+        f"{what} matrix is singular (pivot ratio {ratio:.1e} < {rcond:g}): "
+        "a mechanism or rigid-body motion is not constrained; add supports or lock creases")
+
+
+def _check_pivots(d: Array, what: str, rcond: float) -> None:
+    d = np.abs(d)
+    if d.size and (not np.all(np.isfinite(d)) or d.min() < rcond * d.max()):
+        ratio = d.min() / d.max() if np.all(np.isfinite(d)) and d.max() > 0 else 0.0
+        raise _singular(what, float(ratio), rcond)
+
+
+def factorize(K: sp.spmatrix, what: str = "stiffness", rcond: float = 1e-13) -> Factorization:
     """Sparse LU of ``K`` (SuperLU); raises SingularStiffnessError for a singular K.
 
     The test is on the pivots: ``min |U_ii| < rcond * max |U_ii|`` means a
-    (numerically) zero-energy mode, i.e. an unconstrained mechanism.
+    (numerically) zero-energy mode, i.e. an unconstrained mechanism.  The
+    symmetric pattern is ordered by minimum degree on K + K^T with SuperLU's
+    symmetric mode (diagonal pivots preferred), 2-5x faster than COLAMD on the
+    bar-and-hinge tangents (benchmarks/results/mechanics.md).
     """
     K = sp.csc_matrix(K)
     if not np.all(np.isfinite(K.data)):
         raise ValueError(f"{what} matrix has non-finite entries")
     try:
-        lu = spla.splu(K)
+        lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                       options=dict(SymmetricMode=True))
     except RuntimeError as exc:
         raise SingularStiffnessError(
             f"{what} matrix is exactly singular ({exc}): a mechanism or rigid-body "
             "motion is not constrained; add supports or lock creases") from exc
-    d = np.abs(lu.U.diagonal())
-    if d.min() < rcond * d.max():
-        raise SingularStiffnessError(
-            f"{what} matrix is singular (pivot ratio {d.min() / d.max():.1e} < {rcond:g}): "
-            "a mechanism or rigid-body motion is not constrained; add supports or lock creases")
-    return lu
+    _check_pivots(lu.U.diagonal(), what, rcond)
+    return Factorization("superlu", lu.solve, None)
 
 
-def solve_linear(model: BarHingeModel, free: NDArray[np.bool_], F: Array) -> Array:
+class _Layouts:
+    """Per-pattern data of the factorisations (computed once per SparseAssembler)."""
+
+    def __init__(self, asm: SparseAssembler) -> None:
+        n = asm.n_free
+        self.n = n
+        r, c = asm.rows, asm.cols
+        self.dense_up = r + c * n  # Fortran order, upper triangle
+        self.dense_lo = c + r * n
+        # bandwidth-reducing ordering, computed once: natural or reverse Cuthill-McKee
+        best = None
+        g = sp.csr_matrix((np.ones(r.size), (r, c)), shape=(n, n))
+        for perm in (np.arange(n), reverse_cuthill_mckee(g + g.T, symmetric_mode=True)):
+            ip = np.empty(n, dtype=np.int64)
+            ip[perm] = np.arange(n)
+            lo = np.minimum(ip[r], ip[c])
+            hi = np.maximum(ip[r], ip[c])
+            kd = int(np.max(hi - lo)) if r.size else 0
+            if best is None or kd < best[0]:
+                best = (kd, perm, ip, (kd + lo - hi) + hi * (kd + 1))
+        self.kd, self.perm, self.iperm, self.band_pos = best
+
+    def auto(self) -> str:
+        """The cheapest of banded Cholesky (n kd^2), dense (n^3/3) and SuperLU."""
+        band, dense = self.n * self.kd**2, self.n**3 / 3.0
+        if band <= min(dense, BAND_MAX_FLOPS):
+            return "banded"
+        return "dense" if dense <= BAND_MAX_FLOPS else "superlu"
+
+
+def _openblas():
+    """(get, set) of the thread count of the OpenBLAS bundled with scipy's wheels, or None.
+
+    The factorisations here are small (n kd^2 of 1e6..1e9 flops); on the shared
+    2-core machines OpenBLAS threads that spin against other jobs made a 162 x 162
+    Cholesky take 240 ms instead of 0.1 ms, so they run single-threaded.
+    """
+    import ctypes
+    import glob
+    import os
+
+    import scipy
+
+    root = os.path.dirname(os.path.dirname(scipy.__file__))
+    for path in glob.glob(os.path.join(root, "scipy.libs", "libscipy_openblas*.so*")):
+        try:
+            lib = ctypes.CDLL(path)
+            get, set_ = lib.scipy_openblas_get_num_threads, lib.scipy_openblas_set_num_threads
+        except (OSError, AttributeError):
+            continue
+        get.restype = ctypes.c_int
+        set_.argtypes = [ctypes.c_int]
+        return get, set_
+    return None
+
+
+_OPENBLAS = _openblas()
+
+
+@contextmanager
+def _blas_threads(n: int):
+    if _OPENBLAS is None or n <= 0:
+        yield
+        return
+    get, set_ = _OPENBLAS
+    old = get()
+    if old != n:
+        set_(n)
+    try:
+        yield
+    finally:
+        if old != n:
+            set_(old)
+
+
+def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiffness",
+                   rcond: float = 1e-13, method: str = "auto") -> Factorization:
+    """Factorise the symmetric matrix given by its upper-triangle ``data`` on ``asm``.
+
+    ``method``: "dense" (LAPACK Cholesky, LU if not positive definite), "banded"
+    (LAPACK banded Cholesky on a bandwidth-reducing ordering computed once; SuperLU
+    if not positive definite), "superlu", or "auto" (the cheapest by flop count:
+    banded n kd^2 or dense n^3/3 while <= BAND_MAX_FLOPS, else SuperLU).  Singular matrices
+    (pivot ratio below ``rcond``) raise :class:`SingularStiffnessError`.
+    """
+    if not np.all(np.isfinite(data)):
+        raise ValueError(f"{what} matrix has non-finite entries")
+    lay = getattr(asm, "_layouts", None)
+    if lay is None:
+        lay = asm._layouts = _Layouts(asm)
+    if method == "auto":
+        method = lay.auto()
+    with _blas_threads(BLAS_THREADS):
+        return _factorize(lay, asm, data, what, rcond, method)
+
+
+def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcond: float,
+               method: str) -> Factorization:
+    n = lay.n
+    if method == "dense":
+        D = np.zeros((n, n), order="F")
+        D.ravel(order="K")[lay.dense_up] = data
+        c, info = _potrf(D, lower=0, overwrite_a=1, clean=0)
+        if info == 0:
+            _check_pivots(np.diagonal(c) ** 2, what, rcond)
+            return Factorization("dense-cholesky", _threaded(lambda b: _potrs(c, b, lower=0)[0]),
+                                 True)
+        D = np.zeros((n, n), order="F")
+        flat = D.ravel(order="K")
+        flat[lay.dense_up] = data
+        flat[lay.dense_lo] = data
+        lu, piv, info = _getrf(D, overwrite_a=1)
+        _check_pivots(np.diagonal(lu), what, rcond)
+        return Factorization("dense-lu", _threaded(lambda b: _getrs(lu, piv, b)[0]), False)
+    if method == "banded":
+        kd = lay.kd
+        ab = np.zeros((kd + 1, n), order="F")
+        ab.ravel(order="K")[lay.band_pos] = data
+        c, info = _pbtrf(ab, lower=0, overwrite_ab=1)
+        if info == 0:
+            _check_pivots(c[kd] ** 2, what, rcond)
+            perm, ip = lay.perm, lay.iperm
+            return Factorization("banded-cholesky",
+                                 _threaded(lambda b: _pbtrs(c, b[perm], lower=0)[0][ip]), True)
+        fac = factorize(asm.csc(data), what, rcond)
+        fac.positive_definite = False
+        return fac
+    if method == "superlu":
+        return factorize(asm.csc(data), what, rcond)
+    raise ValueError(f"method = {method!r} must be 'auto', 'dense', 'banded' or 'superlu'")
+
+
+def _threaded(fn: Callable[[Array], Array]) -> Callable[[Array], Array]:
+    def run(b: Array) -> Array:
+        with _blas_threads(BLAS_THREADS):
+            return fn(b)
+    return run
+
+
+_potrf, _potrs, _getrf, _getrs, _pbtrf, _pbtrs = get_lapack_funcs(
+    ("potrf", "potrs", "getrf", "getrs", "pbtrf", "pbtrs"), dtype=np.float64)
+
+
+def solve_linear(model: BarHingeModel, free: NDArray[np.bool_], F: Array,
+                 method: str = "auto") -> Array:
     """Nodal displacements (n_dof, k) of the linear problem K u = F at the reference state.
 
     ``F`` is (n_dof,) or (n_dof, k) (several load cases share one factorisation).
     """
-    K = model.stiffness(free)
-    lu = factorize(K)
+    _, data, asm = model.force_and_tangent_data(model.X0, free, geometric=False)
+    lu = factorize_data(asm, data, "stiffness", method=method)
     F = np.asarray(F, dtype=float)
     rhs = F[free] if F.ndim == 1 else F[free, :]
     u = np.zeros(F.shape)
@@ -91,26 +274,27 @@ class NewtonInfo:
 
 
 def newton(model: BarHingeModel, free: NDArray[np.bool_], f_ext: Array,
-           x0: Array | None = None, tol: float = 1e-9, max_iter: int = 50
-           ) -> tuple[Array, NewtonInfo]:
+           x0: Array | None = None, tol: float = 1e-9, max_iter: int = 50,
+           method: str = "auto") -> tuple[Array, NewtonInfo]:
     """Full Newton for ``f_int(x) = f_ext`` on the free DOFs.
 
     Returns the coordinates (n_nodes, 3) and the iteration count, the final
     relative residual ``|f_ext - f_int| / max(|f_ext|, f_scale)`` and wall time.
-    Raises ConvergenceError after ``max_iter`` iterations.
+    Raises ConvergenceError after ``max_iter`` iterations.  ``method``: the
+    factorisation (:func:`factorize_data`).
     """
     t0 = time.perf_counter()
     x = (model.X0 if x0 is None else x0).copy()
     f_ext = np.asarray(f_ext, dtype=float).ravel()
     scale = max(np.linalg.norm(f_ext[free]), 1e-300)
     for it in range(1, max_iter + 1):
-        f, K = model.force_and_tangent(x, free)
+        f, data, asm = model.force_and_tangent_data(x, free)
         R = (f_ext - f)[free]
         res = np.linalg.norm(R) / scale
         if res < tol:
             return x, NewtonInfo(it - 1, float(res), time.perf_counter() - t0)
         du = np.zeros(model.n_dof)
-        du[free] = factorize(K, "tangent stiffness").solve(R)
+        du[free] = factorize_data(asm, data, method=method).solve(R)
         x = x + du.reshape(-1, 3)
         if not np.all(np.isfinite(x)):
             raise ConvergenceError(f"Newton diverged at iteration {it} (non-finite coordinates)")
@@ -120,7 +304,15 @@ def newton(model: BarHingeModel, free: NDArray[np.bool_], f_ext: Array,
 
 @dataclass
 class PathResult:
-    """An equilibrium path: load factors, coordinates and solver statistics per increment."""
+    """An equilibrium path: load factors, coordinates and solver statistics per increment.
+
+    ``iterations[k]``: corrector iterations of increment k (each one tangent
+    assembly + factorisation + solve; the predictor is one more).  ``stats``:
+    totals over the path: ``assemblies`` (force + tangent), ``tangents``
+    (factorisations + solves),
+    ``cholesky`` (of which positive definite), ``t_assembly_s``, ``t_factor_s``,
+    ``t_solve_s``, ``cuts`` (step halvings), ``method``.
+    """
 
     lam: Array
     x: Array  # (n_inc + 1, n_nodes, 3)
@@ -130,6 +322,7 @@ class PathResult:
     converged: bool
     message: str
     records: dict[str, Array] = field(default_factory=dict)
+    stats: dict = field(default_factory=dict)
 
     @property
     def n_increments(self) -> int:
@@ -145,7 +338,8 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
           lam0: float = 0.2, tol: float = 1e-6, max_iter: int = 30, max_cuts: int = 6,
           stop: Callable[[Array, float], bool] | None = None,
           record: Callable[[Array], dict[str, float]] | None = None,
-          on_failure: str = "raise", x0: Array | None = None) -> PathResult:
+          on_failure: str = "raise", x0: Array | None = None, method: str = "auto",
+          target_iter: int | None = None, max_growth: float = 2.0) -> PathResult:
     """Trace the equilibrium path of ``model`` under a proportional load by MGDCM.
 
     Parameters
@@ -162,11 +356,18 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
     record : ``record(x) -> {name: value}`` stored per increment.
     on_failure : "raise" (ConvergenceError) or "stop" (return the path so far,
         ``converged=False`` and the reason in ``message``).
+    method : factorisation of the tangent (:func:`factorize_data`).
+    target_iter : None (the plain GSP step of Yang & Shieh) or a desired number of
+        corrector iterations: the step is then also scaled by
+        ``sqrt(target_iter / iterations of the last increment)`` (at most
+        ``max_growth`` per increment), so easy stretches take longer steps.
     """
     if on_failure not in ("raise", "stop"):
         raise ValueError(f"on_failure = {on_failure!r} must be 'raise' or 'stop'")
     if lam0 <= 0 or not np.isfinite(lam0):
         raise ValueError(f"lam0 = {lam0} must be > 0")
+    if target_iter is not None and target_iter < 1:
+        raise ValueError(f"target_iter = {target_iter} must be >= 1 or None")
     t_start = time.perf_counter()
     x = (model.X0 if x0 is None else x0).copy()
     lam = 0.0
@@ -175,53 +376,78 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
     if record is not None:
         for k, v in record(x).items():
             recs[k] = [v]
+    st = dict(assemblies=0, tangents=0, cholesky=0, t_assembly_s=0.0, t_factor_s=0.0,
+              t_solve_s=0.0, cuts=0, method="")
+
+    def tangent(xk: Array):
+        t0 = time.perf_counter()
+        f, data, asm = model.force_and_tangent_data(xk, free)
+        st["t_assembly_s"] += time.perf_counter() - t0
+        st["assemblies"] += 1
+        return f[free], data, asm
+
+    def solve(data, asm, P: Array, R: Array):
+        t1 = time.perf_counter()
+        fac = factorize_data(asm, data, method=method)
+        t2 = time.perf_counter()
+        sol = fac.solve(np.column_stack([P, R]))
+        st["t_factor_s"] += t2 - t1
+        st["t_solve_s"] += time.perf_counter() - t2
+        st["tangents"] += 1
+        st["cholesky"] += bool(fac.positive_definite)
+        st["method"] = fac.method
+        return sol[:, 0], sol[:, 1]
+
+    last = None  # (f_int, tangent data, assembler) at the last converged state
     uP11 = None  # predictor of the very first increment
     uP_prev = None
     sign = 1.0
     dx_prev = None
     message, converged = f"completed {n_steps} increments", True
     step_scale = 1.0
+    res = np.inf
+    it = 1
     k = 0
     while k < n_steps:
         k += 1
         P_full = np.asarray(load(x, dx_prev), dtype=float).ravel()
         P = P_full[free]
         ok = False
+        if last is None:
+            f_last, data, asm = tangent(x)
+        else:  # the converged state's tangent: the next predictor's (K does not depend on P)
+            f_last, data, asm = last
+        uP0, uR0 = solve(data, asm, P, lam * P - f_last)  # serves every step halving
         for cut in range(max_cuts + 1):
-            xk = x.copy()
             lam_k = lam
-            f, K = model.force_and_tangent(xk, free)
-            lu = factorize(K, "tangent stiffness")
-            R = lam_k * P - f[free]
-            sol = lu.solve(np.column_stack([P, R]))
-            uP, uR = sol[:, 0], sol[:, 1]
+            uP, uR = uP0, uR0
             if uP11 is None:
                 gsp = 1.0
             else:
                 gsp = float(uP11 @ uP11) / float(uP_prev @ uP)
-                if gsp < 0:
+                if gsp < 0 and cut == 0:
                     sign = -sign
             dlam = sign * lam0 * step_scale * np.sqrt(abs(gsp)) / 2.0**cut
-            du = dlam * uP + uR
             uP1 = uP.copy()
             lam_k += dlam
             dx = np.zeros(model.n_dof)
-            dx[free] = du
-            xk = xk + dx.reshape(-1, 3)
+            dx[free] = dlam * uP + uR
+            xk = x + dx.reshape(-1, 3)
             res = np.inf
             for it in range(2, max_iter + 2):
-                f, K = model.force_and_tangent(xk, free)
-                R = lam_k * P - f[free]
+                f_k, data, asm = tangent(xk)
+                R = lam_k * P - f_k
                 res = np.linalg.norm(R) / max(abs(lam_k) * np.linalg.norm(P), 1e-300)
+                if _DEBUG:
+                    print("it", it, res)
                 if res < tol and it > 2 or res < 1e-3 * tol:
                     ok = True
+                    last = (f_k, data, asm)
                     break
                 try:
-                    lu = factorize(K, "tangent stiffness")
+                    uP, uR = solve(data, asm, P, R)
                 except ValueError:
                     break
-                sol = lu.solve(np.column_stack([P, R]))
-                uP, uR = sol[:, 0], sol[:, 1]
                 dl = -float(uP1 @ uR) / float(uP1 @ uP)
                 lam_k += dl
                 dx[:] = 0.0
@@ -231,6 +457,7 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
                     break
             if ok:
                 break
+            st["cuts"] += 1
         if not ok:
             message = (f"increment {k} did not converge after {max_cuts} step halvings "
                        f"(relative residual {res:.2e} > tol {tol:g})")
@@ -247,6 +474,9 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         xs.append(x.copy())
         its.append(it - 1)
         ress.append(res)
+        if target_iter is not None:
+            # keep the halved step for the next increment if this one needed cuts
+            step_scale *= min(max_growth, np.sqrt(target_iter / max(it - 1, 1))) / 2.0**cut
         if record is not None:
             for name, v in record(x).items():
                 recs.setdefault(name, []).append(v)
@@ -256,4 +486,4 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
     return PathResult(lam=np.array(lams), x=np.array(xs), iterations=np.array(its),
                       residuals=np.array(ress), wall_s=time.perf_counter() - t_start,
                       converged=converged, message=message,
-                      records={k_: np.array(v) for k_, v in recs.items()})
+                      records={k_: np.array(v) for k_, v in recs.items()}, stats=st)
