@@ -161,8 +161,11 @@ _TQ = np.array([q for _, q in TANGENT_BLOCKS])
 
 def _cross(u: Array, v: Array) -> Array:
     """Cross products of (3, n) arrays."""
-    return np.stack([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                     u[0] * v[1] - u[1] * v[0]])
+    out = np.empty_like(u)
+    np.subtract(u[1] * v[2], u[2] * v[1], out=out[0])
+    np.subtract(u[2] * v[0], u[0] * v[2], out=out[1])
+    np.subtract(u[0] * v[1], u[1] * v[0], out=out[2])
+    return out
 
 
 def _o(u: Array, v: Array) -> Array:
@@ -179,50 +182,68 @@ def hinge_spring_tangent(xT: Array, hinges: IntArray, k: Array, phi0: Array,
     ten tangent node blocks (10, 3, 3, n) [N/m]: ``k g_p g_q^T + s H_pq`` for the
     nine :data:`HINGE_BLOCKS` and, last, the wing-wing block ``k g_i g_l^T``.
     """
-    phi, grad, _ = _dihedral(xT, hinges, 1)
+    geo = _Geometry(xT, hinges)
+    phi, grad = geo.angle(), geo.gradient()
     s = k * wrap_to_pi(phi - phi0)
     g = (np.sqrt(k) * grad).reshape(4, 3, -1)
     out = g[_TP][:, :, None] * g[_TQ][:, None, :]
     if geometric:
-        _dihedral(xT, hinges, 2, scale=s, out=out[:9], reuse=(phi, grad))
+        geo.hessian(scale=s, out=out[:9])
     return phi, grad, s, out
 
 
-def _dihedral(xT: Array, hinges: IntArray, order: int, scale: Array | None = None,
-              out: Array | None = None, reuse: tuple[Array, Array] | None = None):
-    """Core of the dihedral routines; with ``scale`` (n_h,) and ``out`` the Hessian
-    blocks times ``scale`` are added to ``out``, which is returned in their place;
-    ``reuse`` = (phi, grad) already computed."""
-    xi, xj, xk, xl = (xT[:, hinges[:, q]] for q in range(4))
-    a = xi - xj
-    b = xk - xj
-    c = xk - xl
-    m = _cross(a, b)
-    n = _cross(b, c)
-    mm = np.sum(m * m, axis=0)
-    nn = np.sum(n * n, axis=0)
-    bb = np.sum(b * b, axis=0)
-    lb = np.sqrt(bb)
-    if np.any(mm <= 1e-30 * bb**2) or np.any(nn <= 1e-30 * bb**2):
-        raise ValueError("dihedral_angles: a wing node lies on its hinge axis "
-                         "(degenerate triangle)")
-    if reuse is None:
-        phi = np.mod(np.arctan2(np.sum(_cross(m, n) * b, axis=0) / lb, np.sum(m * n, axis=0)),
-                     2.0 * np.pi)
-    else:
-        phi, grad = reuse
+class _Geometry:
+    """Edge vectors, normals and the derivative pieces of a batch of hinges (3, n) arrays."""
+
+    def __init__(self, xT: Array, hinges: IntArray) -> None:
+        xj = xT[:, hinges[:, 1]]
+        xk = xT[:, hinges[:, 2]]
+        self.a = a = xT[:, hinges[:, 0]] - xj
+        self.b = b = xk - xj
+        self.c = c = xk - xT[:, hinges[:, 3]]
+        self.m = m = _cross(a, b)
+        self.n = n = _cross(b, c)
+        self.mm = mm = np.einsum("ij,ij->j", m, m)
+        self.nn = nn = np.einsum("ij,ij->j", n, n)
+        self.bb = bb = np.einsum("ij,ij->j", b, b)
+        self.lb = np.sqrt(bb)
+        bb2 = 1e-30 * bb**2
+        if (mm <= bb2).any() or (nn <= bb2).any():
+            raise ValueError("dihedral_angles: a wing node lies on its hinge axis "
+                             "(degenerate triangle)")
+
+    def angle(self) -> Array:
+        sin = np.einsum("ij,ij->j", _cross(self.m, self.n), self.b) / self.lb
+        return np.mod(np.arctan2(sin, np.einsum("ij,ij->j", self.m, self.n)), 2.0 * np.pi)
+
+    def gradient(self) -> Array:
+        self.ga = ga = (self.lb / self.mm) * self.m
+        self.gc = gc = (self.lb / self.nn) * self.n
+        self.A = A = np.einsum("ij,ij->j", self.a, self.b) / self.bb
+        self.B = B = np.einsum("ij,ij->j", self.c, self.b) / self.bb
+        grad = np.empty((12, ga.shape[1]))
+        grad[0:3] = ga
+        grad[9:12] = -gc
+        gb = -(A * ga + B * gc)
+        np.add(ga, gb, out=grad[3:6])
+        grad[3:6] *= -1.0
+        np.add(gb, gc, out=grad[6:9])
+        return grad
+
+    def hessian(self, scale: Array | None = None, out: Array | None = None) -> Array:
+        """Hessian node blocks (9, 3, 3, n), times ``scale`` and added to ``out`` if given."""
+        return _hessian_blocks(self.a, self.b, self.c, self.m, self.n, self.mm, self.nn,
+                               self.bb, self.lb, self.ga, self.gc, self.A, self.B, scale, out)
+
+
+def _dihedral(xT: Array, hinges: IntArray, order: int):
+    """phi, grad and Hessian blocks (None beyond ``order``) of a batch of hinges."""
+    geo = _Geometry(xT, hinges)
+    phi = geo.angle()
     if order == 0:
         return phi, None, None
-    ga = (lb / mm) * m
-    gc = (lb / nn) * n
-    A = np.sum(a * b, axis=0) / bb
-    B = np.sum(c * b, axis=0) / bb
-    if reuse is None:
-        gb = -(A * ga + B * gc)
-        grad = np.concatenate([ga, -(ga + gb), gb + gc, -gc])
-    if order == 1:
-        return phi, grad, None
-    return phi, grad, _hessian_blocks(a, b, c, m, n, mm, nn, bb, lb, ga, gc, A, B, scale, out)
+    grad = geo.gradient()
+    return phi, grad, (geo.hessian() if order == 2 else None)
 
 
 def _hessian_blocks(a, b, c, m, n, mm, nn, bb, lb, ga, gc, A, B, scale=None,

@@ -105,6 +105,11 @@ class StackMesh:
     tri_layer: IntArray
     crease: IntArray
 
+    def __post_init__(self) -> None:
+        quads = self.stack.state(0.0).sheet_panels
+        self.layer_panel_nodes = [v[q] for v, q in zip(self.layer_vertex_nodes, quads,
+                                                         strict=True)]
+
     def node(self, layer: int, i: int, j: int) -> int:
         """Node id of lattice vertex (i, j) of ``layer``."""
         ij = self.layer_vertex_ij[layer]
@@ -125,8 +130,7 @@ class StackMesh:
     # ------------------------------------------------------------ read-outs
     def fold_angle(self, x: Array, layer: int = 0) -> float:
         """Mean fold angle theta [rad] of a layer: the tilt of its panels from the x-y plane."""
-        q = self.stack.state(0.0).sheet_panels[layer]
-        c = x[self.layer_vertex_nodes[layer][q]]  # (n_p, 4, 3)
+        c = x[self.layer_panel_nodes[layer]]  # (n_p, 4, 3)
         nrm = np.cross(c[:, 2] - c[:, 0], c[:, 3] - c[:, 1])
         cz = np.abs(nrm[:, 2]) / np.linalg.norm(nrm, axis=1)
         return float(np.mean(np.arccos(np.clip(cz, -1.0, 1.0))))

@@ -215,6 +215,8 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
             _check_pivots(np.diagonal(c) ** 2, what, rcond)
             return Factorization("dense-cholesky", _threaded(lambda b: _potrs(c, b, lower=0)[0]),
                                  True)
+        method = "dense-lu"
+    if method == "dense-lu":
         D = np.zeros((n, n), order="F")
         flat = D.ravel(order="K")
         flat[lay.dense_up] = data
@@ -232,6 +234,8 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
             perm, ip = lay.perm, lay.iperm
             return Factorization("banded-cholesky",
                                  _threaded(lambda b: _pbtrs(c, b[perm], lower=0)[0][ip]), True)
+        if n**3 / 3.0 <= BAND_MAX_FLOPS:  # small: dense LU beats SuperLU's set-up
+            return _factorize(lay, asm, data, what, rcond, "dense-lu")
         fac = factorize(asm.csc(data), what, rcond)
         fac.positive_definite = False
         return fac
