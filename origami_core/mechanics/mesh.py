@@ -106,7 +106,7 @@ class StackMesh:
     crease: IntArray
 
     def __post_init__(self) -> None:
-        quads = self.stack.state(0.0).sheet_panels
+        quads = [sh.topology[1] for sh in self.stack.sheets]  # = StackState.sheet_panels
         self.layer_panel_nodes = [v[q] for v, q in zip(self.layer_vertex_nodes, quads,
                                                          strict=True)]
 
