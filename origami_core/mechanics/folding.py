@@ -46,7 +46,8 @@ PERTURB = {
                       ("bottom", "nx", 1)],
 }
 
-__all__ = ["FoldingSetup", "folding_setup", "fold_path", "FoldPath"]
+__all__ = ["FoldingSetup", "folding_setup", "fold_path", "FoldPath", "rigid_velocity",
+           "flat_buckling", "FlatBuckling"]
 
 Array = NDArray[np.float64]
 
@@ -162,3 +163,74 @@ def fold_path(setup: FoldingSetup, n_steps: int = 200, lam0: float = 0.2,
     return FoldPath(theta=rec["theta"], beta=rec["beta"], beta_spread=rec["beta_spread"],
                     beta_rigid=np.asarray(beta_rigid), lam=res.lam, delta=rec["delta"],
                     path=res)
+
+
+def rigid_velocity(setup: FoldingSetup, theta: float | None = None, h: float = 1e-6) -> Array:
+    """Rigid-folding velocity dX/dtheta (n_nodes, 3) [m/rad] of every mesh node.
+
+    One-sided difference of the core's rigid states (``Stack.state`` through
+    :func:`rigid_state`, link nodes included) at ``theta`` (default: the mesh's
+    reference state), with the supported node (0, 0) held: the displacement
+    direction of a folding Miura that the paper's perturbation follows.
+    """
+    mesh = setup.mesh
+    th = mesh.theta if theta is None else theta
+    X = []
+    for t in (th, th + h):
+        m1 = mesh_stack(mesh.stack, t, check_contact=False, refine=mesh.refine)
+        X.append(m1.model.X0 - m1.model.X0[mesh.node(0, *mesh.layer_vertex_ij[0][0])])
+    return (X[1] - X[0]) / h
+
+
+@dataclass
+class FlatBuckling:
+    """Linear buckling of the reference state under the folding load alone.
+
+    ``load_factor`` (n,): critical folding force per load node [N], ascending;
+    ``miura_overlap`` (n,): |cos| of the angle between each mode and the rigid
+    Miura folding velocity V (free DOFs); ``modes`` (n, n_nodes, 3);
+    ``miura_load``: the Rayleigh quotient ``V^T K0 V / (-V^T K_sigma V)`` [N], the
+    load at which the pure Miura folding field would lose stability: where it is
+    above ``load_factor[0]``, the flat state buckles first into a mode that is not
+    the Miura one.
+    """
+
+    load_factor: Array
+    miura_overlap: Array
+    modes: Array
+    miura_load: float
+
+
+def flat_buckling(setup: FoldingSetup, n_modes: int = 6) -> FlatBuckling:
+    """Critical loads and modes of the flat (reference) state: (K0 + lam K_sigma) phi = 0.
+
+    K0 is the material stiffness at the reference state, K_sigma the stress
+    stiffness of the linear response to the unit folding load (no perturbation).
+    A dense generalized eigenproblem (the basic assembly has 168 DOF).
+    """
+    import scipy.linalg as sla
+
+    model, free = setup.mesh.model, setup.free
+    P = np.zeros((model.n_nodes, 3))
+    P[setup.load_nodes, 0] = -1.0
+    _, data, asm = model.force_and_tangent_data(model.X0, free, geometric=False)
+    K0 = asm.csc(data).toarray()
+    u = np.zeros(model.n_dof)
+    u[free] = np.linalg.solve(K0, P.ravel()[free])
+    dL, dphi = model.element_rates(model.X0, u.reshape(-1, 3))
+    Ks = model.geometric_stiffness(model.X0, free, model.k_bar * dL,
+                                   model.k_hinge * dphi).toarray()
+    mu, vec = sla.eig(-Ks, K0)  # K0 phi = lam (-Ks) phi  ->  mu = 1 / lam
+    mu = mu.real
+    pos = np.flatnonzero(mu > 0)
+    order = pos[np.argsort(-mu[pos])][:n_modes]
+    lam = 1.0 / mu[order]
+    V = rigid_velocity(setup).ravel()[free]
+    V /= np.linalg.norm(V)
+    modes = np.zeros((order.size, model.n_dof))
+    modes[:, free] = vec[:, order].real.T
+    modes /= np.linalg.norm(modes, axis=1, keepdims=True)
+    overlap = np.abs(modes[:, free] @ V)
+    miura = float(V @ K0 @ V / -(V @ Ks @ V))
+    return FlatBuckling(load_factor=lam, miura_overlap=overlap,
+                        modes=modes.reshape(order.size, -1, 3), miura_load=miura)

@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from .elements import (
     TANGENT_BLOCKS,
+    _Geometry,
     bar_lengths,
     dihedral_angles,
     hinge_spring_tangent,
@@ -246,6 +247,41 @@ class BarHingeModel:
         bar_blocks[1] = bar_blocks[0]
         np.negative(bar_blocks[0], out=bar_blocks[2])
         return f, asm.data(bar_blocks, hinge_blocks), asm
+
+    def geometric_stiffness(self, x: Array, free: NDArray[np.bool_], s_bar: Array,
+                            s_hinge: Array) -> sp.csc_matrix:
+        """Stress (geometric) stiffness ``sum s_bar d2L + sum s_hinge d2phi`` at ``x`` [N/m].
+
+        ``s_bar`` [N] and ``s_hinge`` [N m] are given element forces (e.g. of a
+        linear pre-buckling solution), not those of ``x``: the K_sigma of a linear
+        buckling analysis.
+        """
+        asm = self.assembler(free)
+        xT = np.ascontiguousarray(x.T)
+        d = xT[:, self.bars[:, 1]] - xT[:, self.bars[:, 0]]
+        L = np.sqrt(np.sum(d * d, axis=0))
+        e = d / L
+        sl = np.asarray(s_bar, float) / L
+        bar_blocks = np.empty((3, 3, 3, L.size))
+        np.multiply(-sl, e[:, None] * e[None], out=bar_blocks[0])
+        bar_blocks[0, [0, 1, 2], [0, 1, 2]] += sl
+        bar_blocks[1] = bar_blocks[0]
+        np.negative(bar_blocks[0], out=bar_blocks[2])
+        _, _, _, hb = hinge_spring_tangent(xT, self.hinges, np.zeros(len(self.hinges)),
+                                           self.phi0, geometric=False)
+        geo = _Geometry(xT, self.hinges)
+        geo.gradient()
+        geo.hessian(scale=np.asarray(s_hinge, float), out=hb[:9])
+        return asm.csc(asm.data(bar_blocks, hb))
+
+    def element_rates(self, x: Array, u: Array) -> tuple[Array, Array]:
+        """First-order changes (dL, dphi) of bar lengths [m] and hinge angles [rad] for
+        nodal displacements ``u`` (n_nodes, 3) at ``x``."""
+        _, gL = bar_lengths(x, self.bars, 1)
+        _, gp = dihedral_angles(x, self.hinges, 1)
+        u = np.asarray(u, float).reshape(-1)
+        return (np.einsum("ni,ni->n", gL, u[self._bar_dofs]),
+                np.einsum("ni,ni->n", gp, u[self._hinge_dofs]))
 
     def stiffness(self, free: NDArray[np.bool_]) -> sp.csc_matrix:
         """Linear stiffness at the stress-free reference state X0 (free DOFs) [N/m]."""

@@ -258,7 +258,7 @@ class FoldingPaths:
         from ..kinematics import classify
         from ..stack import Stack
         from . import figures
-        from .folding import fold_path, folding_setup
+        from .folding import flat_buckling, fold_path, folding_setup
 
         t0 = time.perf_counter()
         cell = MiuraCell(p.a, p.b, p.gamma)
@@ -332,6 +332,17 @@ class FoldingPaths:
             if abs(eta - np.pi / 2) < 1e-9:
                 summary[f"{key}_corner_deg"] = float(np.rad2deg(
                     np.max(np.minimum(fp.theta, np.abs(fp.beta)))))
+        # why the exactly flat start fails (docs/mechanics.md): linear buckling of the
+        # flat assembly under the folding load, against the pure Miura folding field
+        for eta in p.etas:
+            st = Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t))
+            fb = flat_buckling(folding_setup(st, sheet=sheet0, link=link0, supports=p.supports,
+                                             perturb=p.perturb, theta0=0.0))
+            key = f"eta{np.rad2deg(eta):g}"
+            summary[f"{key}_flat_buckling_N"] = fb.load_factor[:3].tolist()
+            summary[f"{key}_flat_mode_miura_overlap"] = fb.miura_overlap[:3].tolist()
+            double = abs(eta - np.pi / 2) < 1e-9  # rigid velocity undefined at the branch point
+            summary[f"{key}_flat_miura_load_N"] = None if double else fb.miura_load
         figs = {"folding_paths": figures.folding_paths(ds),
                 "load_displacement": figures.load_displacement(ds)}
         return PipelineResult(dataset=ds, summary=summary, figures=figs)

@@ -1,0 +1,171 @@
+"""The fast paths: upper-triangle assembly, dense/banded/SuperLU factorisations, tangent reuse,
+stress stiffness, and the flat-state buckling analysis (docs/mechanics.md, "Folding paths")."""
+
+import numpy as np
+import pytest
+
+from origami_core import Link, MiuraCell
+from origami_core.mechanics import SingularStiffnessError, mesh_sheet, mgdcm
+from origami_core.mechanics.elements import HINGE_BLOCKS, dihedral_angles, dihedral_blocks
+from origami_core.mechanics.folding import flat_buckling, folding_setup, rigid_velocity
+from origami_core.mechanics.solvers import factorize_data
+from origami_core.stack import Stack
+
+CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
+
+
+def _sheet_state(n=8):
+    m = mesh_sheet(CELL, n, n, theta=np.deg2rad(20))
+    rng = np.random.default_rng(3)
+    x = m.model.X0 + 1e-5 * rng.normal(size=m.model.X0.shape)
+    free = np.ones(m.model.n_dof, bool)
+    free[[0, 1, 2, 4, 5, 8]] = False
+    return m, x, free
+
+
+def test_upper_triangle_assembly_equals_dense_element_sum():
+    """Scatter of 3x3 upper node blocks = plain sum of the full 12x12 / 6x6 element matrices."""
+    m, x, free = _sheet_state(4)
+    M = m.model
+    _, K = M.force_and_tangent(x, free)
+    from origami_core.mechanics.elements import bar_lengths
+
+    L, gL, hL = bar_lengths(x, M.bars, 2)
+    phi, gp, hp = dihedral_angles(x, M.hinges, 2)
+    sb = M.k_bar * (L - M.L0)
+    sh = M.k_hinge * (np.mod(phi - M.phi0 + np.pi, 2 * np.pi) - np.pi)
+    D = np.zeros((M.n_dof, M.n_dof))
+    for dofs, k, g, s, H in ((M._bar_dofs, M.k_bar, gL, sb, hL),
+                             (M._hinge_dofs, M.k_hinge, gp, sh, hp)):
+        Ke = k[:, None, None] * g[:, :, None] * g[:, None, :] + s[:, None, None] * H
+        np.add.at(D, (dofs[:, :, None], dofs[:, None, :]), Ke)
+    D = D[np.ix_(free, free)]
+    assert np.allclose(K.toarray(), D, atol=1e-12 * np.abs(D).max())
+
+
+def test_dihedral_blocks_are_the_hessian_blocks():
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(40, 3))
+    h = np.stack([rng.choice(40, 4, replace=False) for _ in range(15)])
+    _, g, H = dihedral_angles(x, h, 2)
+    phi, gT, blocks = dihedral_blocks(np.ascontiguousarray(x.T), h)
+    assert np.allclose(gT.T, g)
+    H5 = H.reshape(-1, 4, 3, 4, 3)
+    for q, (p, r) in enumerate(HINGE_BLOCKS):
+        assert np.allclose(np.moveaxis(blocks[q], -1, 0), H5[:, p, :, r, :], atol=1e-9)
+    assert np.allclose(H5[:, 0, :, 3, :], 0.0)  # the wing-wing block vanishes
+
+
+@pytest.mark.parametrize("method", ["dense", "banded", "superlu"])
+def test_factorisations_agree_and_solve(method):
+    m, x, free = _sheet_state(8)
+    f, data, asm = m.model.force_and_tangent_data(x, free)
+    data = data.copy()
+    data[asm.rows == asm.cols] += 1.0  # the stress-free sheet is a mechanism: make K regular
+    K = asm.csc(data)
+    b = np.random.default_rng(0).normal(size=(asm.n_free, 2))
+    fac = factorize_data(asm, data, method=method)
+    u = fac.solve(b)
+    assert np.abs(K @ u - b).max() < 1e-9 * np.abs(b).max()
+    ref = factorize_data(asm, data, method="superlu").solve(b)
+    assert np.allclose(u, ref, rtol=1e-6, atol=1e-9 * np.abs(ref).max())
+
+
+def test_indefinite_tangent_falls_back_to_lu():
+    m, x, free = _sheet_state(8)
+    f, data, asm = m.model.force_and_tangent_data(x, free)
+    data = data.copy()
+    d = asm.rows == asm.cols
+    data[d] += np.where(np.arange(d.sum()) % 7 == 0, -50.0, 1.0)
+    for method in ("dense", "banded"):
+        fac = factorize_data(asm, data, method=method)
+        assert fac.positive_definite is False
+        b = np.ones(asm.n_free)
+        assert np.abs(asm.csc(data) @ fac.solve(b) - b).max() < 1e-8
+
+
+@pytest.mark.parametrize("method", ["dense", "banded", "superlu"])
+def test_unconstrained_mechanism_is_singular_for_every_method(method):
+    m = mesh_sheet(CELL, 4, 4, theta=np.deg2rad(20))
+    free = np.ones(m.model.n_dof, bool)
+    _, data, asm = m.model.force_and_tangent_data(m.model.X0, free, geometric=False)
+    with pytest.raises(SingularStiffnessError, match="not constrained"):
+        factorize_data(asm, data, method=method)
+
+
+def test_geometric_stiffness_is_tangent_minus_material():
+    m, x, free = _sheet_state(4)
+    M = m.model
+    _, Kt = M.force_and_tangent(x, free)
+    _, Km = M.force_and_tangent(x, free, geometric=False)
+    from origami_core.mechanics.elements import bar_lengths
+
+    sb = M.k_bar * (bar_lengths(x, M.bars)[0] - M.L0)
+    phi = dihedral_angles(x, M.hinges)[0]
+    sh = M.k_hinge * (np.mod(phi - M.phi0 + np.pi, 2 * np.pi) - np.pi)
+    Ks = M.geometric_stiffness(x, free, sb, sh)
+    assert abs(Kt - Km - Ks).max() < 1e-9 * abs(Kt).max()
+
+
+def test_mgdcm_methods_give_the_same_path_and_reuse_the_tangent():
+    """Dense, banded and SuperLU factorisations trace the same sheet path; one assembly per
+    increment is saved by reusing the converged tangent as the next predictor's."""
+    m = mesh_sheet(CELL, 6, 6, theta=np.deg2rad(5.0))
+    fixed = np.zeros((m.model.n_nodes, 3), bool)
+    fixed[m.node(0, 0, 0)] = True
+    fixed[m.node(0, 0, 2), [0, 2]] = True
+    fixed[m.node(0, 6, 0), 2] = True
+    P = np.zeros((m.model.n_nodes, 3))
+    P[[n for n, (i, _) in zip(m.layer_vertex_nodes[0], m.layer_vertex_ij[0], strict=True)
+       if i == 6], 0] = -1.0
+    paths = [mgdcm(m.model, ~fixed.ravel(), lambda x, dx: P.ravel(), n_steps=6, lam0=0.01,
+                   tol=1e-7, method=meth) for meth in ("dense", "banded", "superlu")]
+    for p in paths[1:]:
+        assert np.allclose(p.x, paths[0].x, atol=1e-9) and np.allclose(p.lam, paths[0].lam)
+    st = paths[1].stats
+    assert st["assemblies"] == st["tangents"] + 1  # predictor tangents are reused
+    assert st["cholesky"] == st["tangents"]  # a stable path: every tangent positive definite
+
+
+def test_rigid_velocity_is_the_core_folding_direction():
+    """At theta = 0 only the odd-j vertices move, along z (H = a sin(gamma) sin(theta))."""
+    st = Stack.basic_assembly(CELL, Link(np.deg2rad(60), 0.02))
+    s = folding_setup(st, theta0=0.0)
+    V = rigid_velocity(s)
+    ij = s.mesh.layer_vertex_ij[0]
+    v = V[s.mesh.layer_vertex_nodes[0]]
+    odd = ij[:, 1] % 2 == 1
+    assert np.allclose(v[~odd], 0.0, atol=1e-4)
+    assert np.allclose(np.abs(v[odd, 2]), CELL.a * np.sin(CELL.gamma), rtol=1e-4)
+    assert np.allclose(v[odd, :2], 0.0, atol=1e-4)
+
+
+def test_flat_state_buckles_first_into_a_non_miura_mode():
+    """Why the exactly flat start does not fold as a Miura (docs/mechanics.md): the pure
+    Miura folding field loses stability at a folding force ~5x the first buckling load of
+    the flat assembly, whose mode is only partly Miura (we get lam1 = 0.37 N per load node,
+    a Miura Rayleigh quotient of 1.86 N and an overlap of 0.70; the paper gives no number)."""
+    st = Stack.basic_assembly(CELL, Link(np.deg2rad(60), 0.02))
+    fb = flat_buckling(folding_setup(st, theta0=0.0, supports="edge"))
+    assert fb.load_factor[0] > 0 and np.all(np.diff(fb.load_factor) > 0)
+    assert fb.miura_load > 3.0 * fb.load_factor[0]
+    assert fb.miura_overlap[0] < 0.9
+    # the Miura field is a kinematically admissible mode: its Rayleigh quotient bounds lam1
+    assert fb.miura_load >= fb.load_factor[0]
+
+
+def test_mesh_refinement_trend_of_eta_star_and_K_star():
+    """docs/mechanics.md, Mesh: refining the panels lowers K* monotonically (6.06e3, 5.54e3,
+    4.31e3 N/m for refine 1, 2, 3) and moves eta* down (63.2, 62.0, 51.3 deg): the locked
+    stiffness is not mesh-converged at the paper's mesh size."""
+    from origami_core.mechanics.stiffness import eta_sweep, isotropic_point
+
+    eta = np.deg2rad(np.arange(48.0, 68.0, 1.0))
+    stars = []
+    for r in (1, 2, 3):
+        C = eta_sweep(CELL, eta, np.deg2rad(45.0), 0.02, refine=r)
+        stars.append(isotropic_point(eta, 1 / C[:, 0, 0], 1 / C[:, 1, 1]))
+    K = np.array([s.K for s in stars])
+    e = np.rad2deg([s.eta for s in stars])
+    assert np.all(np.diff(K) < 0) and np.all(np.diff(e) < 0)
+    assert K[2] / K[0] < 0.8 and e[0] - e[2] > 5.0
