@@ -34,9 +34,10 @@ def _libs() -> tuple[tuple[object, object], ...]:
             lib = ctypes.CDLL(path)
         except OSError:
             continue
-        for get, set_ in (("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
-                          ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
-                          ("openblas_get_num_threads", "openblas_set_num_threads")):
+        names = (("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
+                 ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
+                 ("openblas_get_num_threads", "openblas_set_num_threads"))
+        for get, set_ in names:
             g, s = getattr(lib, get, None), getattr(lib, set_, None)
             if g is not None and s is not None:
                 g.restype = ctypes.c_int

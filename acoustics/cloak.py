@@ -39,6 +39,7 @@ from .design import (
     GroundCloakMap,
     PlateMedium,
     design_triangle,
+    family_member,
     hole_inertance,
     impedance_mismatch,
     slit_inertance,
@@ -78,6 +79,7 @@ class CloakSpec:
     n_links: int = 80
     clearance: float = 0.01
     cell_model: str = "fem"
+    member_c: float | None = None
 
     def __post_init__(self) -> None:
         check_range("tilt", np.rad2deg(self.tilt), 0.0, 45.0, lo_open=True, hi_open=True,
@@ -88,6 +90,8 @@ class CloakSpec:
         check_range("hole_diameter", self.hole_diameter, 0.0, self.hole_pitch, lo_open=True,
                     hi_open=True, unit="m")
         check_range("clearance", self.clearance, 0.0, unit="m")
+        if self.member_c is not None:
+            check_range("member_c", self.member_c, 0.0, 1.0, lo_open=True, hi_open=True)
         if self.cell_model not in ("fem", "formula"):
             raise ValueError(f"cell_model = {self.cell_model!r} is not one of 'fem', 'formula'")
 
@@ -105,7 +109,7 @@ class CloakDesign:
     plates: PlateMedium
     cmap: GroundCloakMap
     offsets: Array  # normal offsets n . P of the plate lines [m]
-    stack: Stack
+    stack: Stack | None
     chords: Array  # (n_plates, 2) s-range of each layer's chord in the triangle [m]
     ell_formula: float
     ell_fem: float | None
@@ -164,9 +168,9 @@ def cloak_stack(spec: CloakSpec, chords: Array) -> Stack:
     for k, (lo, hi) in enumerate(chords):
         j0 = int(np.ceil((lo + spec.clearance) / a - 1e-9))
         j1 = int(np.floor((hi - spec.clearance) / a + 1e-9))
-        if j1 - j0 < 2:
-            raise ValueError(f"plate {k}: its layer's chord {hi - lo:.3f} m holds fewer than 2 "
-                             f"panels of a = {a:g} m; use a smaller a or clearance")
+        if j1 - j0 < 1:
+            raise ValueError(f"plate {k}: its layer's chord {hi - lo:.3f} m holds no panel of "
+                             f"a = {a:g} m with clearance {spec.clearance:g} m; use a smaller a")
         sheets.append(Sheet.rect(spec.nx, j1 - j0, i0=0, j0=j0, hole_pitch=spec.hole_pitch,
                                  hole_diameter=spec.hole_diameter, thickness=spec.t))
         spans.append((j0, j1))
@@ -193,8 +197,13 @@ def cloak_stack(spec: CloakSpec, chords: Array) -> Stack:
     return Stack(cell, link, sheets, sites)
 
 
-def derive_design(spec: CloakSpec | None = None, **kw) -> CloakDesign:
-    """Derive the triangle, the plate lines and the Stack from ``spec`` (or keywords)."""
+def derive_design(spec: CloakSpec | None = None, *, build_stack: bool = True,
+                  **kw) -> CloakDesign:
+    """Derive the triangle, the plate lines and the Stack from ``spec`` (or keywords).
+
+    ``build_stack=False`` skips the Stack (enough for the ideal and homogenised
+    models, e.g. in design-space scans where a layer may hold no whole panel).
+    """
     spec = spec or CloakSpec(**kw)
     if kw and spec is not None:
         spec = replace(spec, **kw)
@@ -205,7 +214,11 @@ def derive_design(spec: CloakSpec | None = None, **kw) -> CloakDesign:
         ell_fem = cell.ell
     ell = ell_fem if ell_fem is not None else ell_formula
     pm = PlateMedium(spec.d, spec.t, ell, spec.porosity)
-    alpha, c = design_triangle(spec.tilt, pm.anisotropy)
+    if spec.member_c is None:  # the member whose anisotropy matches the plates
+        alpha, c = design_triangle(spec.tilt, pm.anisotropy)
+    else:  # another member of the same tilt (anisotropy no longer matched)
+        c = spec.member_c
+        alpha = family_member(spec.tilt, c)
     n = np.array([np.sin(spec.tilt), np.cos(spec.tilt)])
     u = np.array([np.cos(spec.tilt), -np.sin(spec.tilt)])
     unit = GroundCloakMap(1.0, alpha, alpha / (1.0 - c))
@@ -217,7 +230,7 @@ def derive_design(spec: CloakSpec | None = None, **kw) -> CloakDesign:
     base = proj.min() + 0.5 * spec.d  # layer 0 of the stack sits on this line
     poly = cmap.half_polygon(+1)
     chords = np.array([_chord(poly, o * n, u) for o in offsets])
-    stack = cloak_stack(spec, chords)
+    stack = cloak_stack(spec, chords) if build_stack else None
     info = dict(alpha=alpha, c=c, w=w, H1=cmap.H1, H2=cmap.H2, base_offset=base,
                 anisotropy=pm.anisotropy, **impedance_mismatch(cmap, pm))
     return CloakDesign(spec, pm, cmap, offsets, stack, chords, ell_formula, ell_fem, info)
@@ -230,6 +243,8 @@ def plate_polylines(design: CloakDesign, theta: float = 0.0
     Returns ``(polylines, hole_centres, state)``; the right half's pieces come
     first, then their mirror images.
     """
+    if design.stack is None:
+        raise ValueError("this design was derived with build_stack=False: no plates to place")
     state = design.stack.state(theta)
     cs = state.cross_section()
     u, n = design.u, design.n
@@ -303,13 +318,14 @@ def _split_at_holes(line: Array, holes: Array, width: float) -> list[Array]:
 
 def cloak_scene(design: CloakDesign, layout: SceneLayout, model: str = "impedance",
                 theta: float = 0.0, plate_volume: bool | None = None,
-                slit_width: float | None = None) -> Scene:
+                slit_width: float | None = None, ell: float | None = None) -> Scene:
     """The object covered by the cloak of ``model`` (see :data:`PLATE_MODELS`).
 
     ``plate_volume`` (default: True for the impedance models at theta = 0) adds
     the plates' volume correction as a medium over the cloak triangles.
     ``slit_width`` sets the openings of ``"literal_slit"`` (default: the hole
-    diameter, i.e. the naive 2-D reading of a hole).
+    diameter, i.e. the naive 2-D reading of a hole).  ``ell`` [m] overrides the
+    crack inertance of the impedance models.
     """
     if model not in PLATE_MODELS:
         raise ValueError(f"model = {model!r} is not one of {', '.join(PLATE_MODELS)}")
@@ -329,6 +345,7 @@ def cloak_scene(design: CloakDesign, layout: SceneLayout, model: str = "impedanc
                 media.append(Medium(poly, tuple(map(tuple, pm.rho_inv(-side * spec.tilt))),
                                     1.0 / pm.kappa, name=f"plates_{side:+d}"))
         return ground_scene(design, layout, name, obstacles=obj, media=tuple(media))
+    ell_override = ell
     lines, holes, _ = plate_polylines(design, theta)
     if plate_volume is None:
         plate_volume = model in ("impedance", "impedance_slit") and theta == 0.0
@@ -341,13 +358,17 @@ def cloak_scene(design: CloakDesign, layout: SceneLayout, model: str = "impedanc
         width = spec.hole_diameter if slit_width is None else slit_width
         pieces = []
         for k, (ln, hc) in enumerate(zip(lines, holes, strict=True)):
-            if len(ln) != 2:
+            e = ln[-1] - ln[0]
+            off = (ln - ln[0]) @ np.array([-e[1], e[0]]) / np.linalg.norm(e)
+            if np.abs(off).max() > 1e-9:
                 raise ValueError("literal_slit needs straight plates (the deployed state)")
             pieces += [Plate(tuple(map(tuple, p)), None, name=f"plate{k}.{i}")
                        for i, p in enumerate(_split_at_holes(ln, hc, width))]
         return ground_scene(design, layout, name, obstacles=obj, plates=tuple(pieces))
     else:  # rigid
         ell = None
+    if ell_override is not None:
+        ell = ell_override
     plates = tuple(Plate(tuple(map(tuple, ln)), ell, name=f"plate{k}")
                    for k, ln in enumerate(lines))
     media = _volume_media(design) if plate_volume else ()

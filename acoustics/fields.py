@@ -83,8 +83,14 @@ class GaussianBeam(Field):
         check_range("n_waves", self.n_waves, 8)
 
     def spectrum(self, k: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Transverse wavenumbers q [rad/m] and quadrature weights times A(q)."""
-        qmax = min(k, 14.0 / self.waist)  # A(14 / w0) ~ exp(-49): the rest is below round-off
+        """Transverse wavenumbers q [rad/m] and quadrature weights times A(q).
+
+        Gauss-Legendre nodes on ``|q| <= min(k, 10 / waist)`` (``A < exp(-25)``
+        beyond); ``n_waves = 64`` agrees with a 256-node rule to 1e-6 at 150 Hz
+        and 1e-11 at 300 to 500 Hz over a 9 m x 4 m box for a 1.5 m waist
+        (below ``k = 10 / waist`` the square-root end point slows convergence).
+        """
+        qmax = min(k, 10.0 / self.waist)
         t, w = np.polynomial.legendre.leggauss(self.n_waves)
         q = qmax * t
         amp = self.waist / (2.0 * np.sqrt(np.pi)) * np.exp(-(q * self.waist) ** 2 / 4.0)

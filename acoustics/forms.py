@@ -8,6 +8,11 @@ relative to air (multiplied through by ``rho0``)::
     l(v)    = - int_media [(R - I) grad p_bg . grad v - k^2 (m - 1) p_bg v]
               - int_rigid (grad p_bg . n) v
 
+The media term is applied as ``-(K_d - k^2 M_d) I(p_bg)`` with the
+frequency-independent contrast matrices ``K_d``, ``M_d`` (coefficients ``R - I``
+and ``m - 1``) and the nodal interpolant ``I(p_bg)`` of the background: a sweep
+evaluates the background only at the media nodes.
+
 * ``D``: ``I`` in air, ``R = rho0 rho^-1`` in a medium, ``diag(s_y / s_x, s_x / s_y)``
   in the PML; ``m``: 1 in air, ``kappa0 / kappa`` in a medium, ``s_x s_y`` in the PML.
   The PML stretch ``s = 1 + i beta0 (xi / L)^2`` (xi: depth into a layer of
@@ -32,7 +37,7 @@ from skfem import BilinearForm, LinearForm
 
 from .mesh import REGION_AIR, REGION_PML, SceneMesh
 
-__all__ = ["stiffness", "mass", "rhs_rigid", "rhs_media", "coefficients", "jump_matrix",
+__all__ = ["stiffness", "mass", "rhs_rigid", "coefficients", "jump_matrix",
            "pml_stretch"]
 
 CArray = NDArray[np.complex128]
@@ -53,14 +58,6 @@ def mass(u, v, w):
 def rhs_rigid(v, w):
     """``- (grad p_bg . n) v`` on rigid facets; ``w.gx, w.gy``: background gradient."""
     return -(w.gx * w.n[0] + w.gy * w.n[1]) * v
-
-
-@LinearForm(dtype=np.complex128)
-def rhs_media(v, w):
-    """``-[(R - I) grad p_bg . grad v - k^2 (m - 1) p_bg v]`` in media."""
-    fx = (w.a11 - 1.0) * w.gx + w.a12 * w.gy
-    fy = w.a12 * w.gx + (w.a22 - 1.0) * w.gy
-    return -(fx * v.grad[0] + fy * v.grad[1]) + w.k2 * (w.m - 1.0) * w.p * v
 
 
 def pml_stretch(xi: NDArray[np.float64], thickness: float, beta0: float) -> CArray:

@@ -195,14 +195,25 @@ class HelmholtzSystem:
             ob = FacetBasis(mesh, self.elem, facets=sm.outer_facets, intorder=io)
             self.B = forms.mass.assemble(ob, m=np.ones(ob.global_coordinates().value.shape[1:]))
         # right-hand-side bases: only where the background has a source
-        self.rigid_basis = (FacetBasis(mesh, self.elem, facets=sm.rigid_facets, intorder=io + 2)
+        self.rigid_basis = (FacetBasis(mesh, self.elem, facets=sm.rigid_facets, intorder=io + 1)
                             if sm.rigid_facets.size else None)
+        if self.rigid_basis is not None:
+            xq = self.rigid_basis.global_coordinates().value
+            scale = max(1e-12, float(np.abs(xq).max()))
+            key = np.round(xq.reshape(2, -1).T / (1e-9 * scale)).astype(np.int64)
+            _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
+            self.rigid_points = xq.reshape(2, -1)[:, first]
+            self.rigid_inverse = inv.reshape(xq.shape[1:])
         med = np.flatnonzero(sm.region >= 0)
-        self.media_basis = Basis(mesh, self.elem, elements=med, intorder=io + 2) if med.size \
-            else None
-        self.media_coef = (forms.coefficients(sm, self.media_basis.global_coordinates().value,
-                                              self.beta0, elements=med)
-                           if med.size else None)
+        self.media_dofs = np.zeros(0, np.int64)
+        self.K_media = self.M_media = None
+        if med.size:  # frequency-independent medium contrasts (R - I) and (m - 1)
+            mb = Basis(mesh, self.elem, elements=med, intorder=io)
+            cm = forms.coefficients(sm, mb.global_coordinates().value, self.beta0, elements=med)
+            cm = dict(a11=cm["a11"] - 1.0, a12=cm["a12"], a22=cm["a22"] - 1.0, m=cm["m"] - 1.0)
+            self.K_media = forms.stiffness.assemble(mb, **cm).tocsr()
+            self.M_media = forms.mass.assemble(mb, m=cm["m"]).tocsr()
+            self.media_dofs = np.unique(mb.element_dofs)
         self.assembly_time = time.perf_counter() - t0
 
     @property
@@ -220,14 +231,19 @@ class HelmholtzSystem:
         b = np.zeros((self.ndof, len(backgrounds)), complex)
         for j, bg in enumerate(backgrounds):
             if self.rigid_basis is not None:
-                xq = self.rigid_basis.global_coordinates().value
-                _, gx, gy = bg.evaluate(xq[0], xq[1], k)
-                b[:, j] += forms.rhs_rigid.assemble(self.rigid_basis, gx=gx, gy=gy)
-            if self.media_basis is not None:
-                xq = self.media_basis.global_coordinates().value
-                p, gx, gy = bg.evaluate(xq[0], xq[1], k)
-                b[:, j] += forms.rhs_media.assemble(self.media_basis, p=p, gx=gx, gy=gy,
-                                                    k2=k * k, **self.media_coef)
+                # both faces of a plate share their quadrature points: evaluate once
+                _, gx, gy = bg.evaluate(self.rigid_points[0], self.rigid_points[1], k)
+                shape = self.rigid_inverse.shape
+                b[:, j] += forms.rhs_rigid.assemble(self.rigid_basis,
+                                                    gx=gx[self.rigid_inverse].reshape(shape),
+                                                    gy=gy[self.rigid_inverse].reshape(shape))
+            if self.media_dofs.size:
+                # the background interpolated at the P1/P2 nodes of the media
+                # (exact at the nodes, O(h^(p+1)) between them)
+                x = self.basis.doflocs[:, self.media_dofs]
+                pn = np.zeros(self.ndof, complex)
+                pn[self.media_dofs] = bg.evaluate(x[0], x[1], k)[0]
+                b[:, j] -= self.K_media @ pn - (k * k) * (self.M_media @ pn)
         return b
 
     def solve(self, k: float, backgrounds: list | None = None) -> Solution:

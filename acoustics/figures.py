@@ -1,0 +1,171 @@
+"""Figures of the acoustics pipelines (matplotlib, Agg); one function per figure (last stage)."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["fields_figure", "geometry_figure", "models_figure", "scan_figure",
+           "bandwidth_figure", "deployment_figure"]
+
+
+def _outline(ax, design, lines=None):
+    obj = design.cmap.object_polygon()
+    ax.fill(obj[:, 0], obj[:, 1], color="0.4", zorder=3)
+    for side in (+1, -1):
+        tri = design.cmap.half_polygon(side)
+        ax.plot(*np.vstack([tri, tri[:1]]).T, "k-", lw=0.5, zorder=3)
+    for ln in lines or []:
+        ax.plot(ln[:, 0], ln[:, 1], "w-", lw=0.8, zorder=4)
+
+
+def fields_figure(ds, design, lines):
+    """|p| and Re p (total and scattered = total - incident) of the ground, object
+    and cloak scenes side by side (the paper's Fig. Application (b))."""
+    scenes = [s for s in ("ground", "object", "cloak") if s in ds.scene.values]
+    rows = [("|p_total|", lambda v: np.abs(v["p_total"])),
+            ("Re p_total", lambda v: np.real(v["p_total"])),
+            ("|p_scattered|", lambda v: np.abs(v["p_total"] - v["p_incident"])),
+            ("Re p_scattered", lambda v: np.real(v["p_total"] - v["p_incident"]))]
+    fig, axes = plt.subplots(len(rows), len(scenes), figsize=(4.2 * len(scenes), 2.2 * len(rows)),
+                             sharex=True, sharey=True, squeeze=False)
+    x, y = ds.x.values, ds.y.values
+    ref = [s for s in scenes if s != "cloak"] or scenes
+    limits = []  # one colour scale per row, from the scenes without plates (the cloak's
+    for _label, fn in rows:  # channels between the plates hold far larger |p|)
+        vals = [fn(dict(p_total=ds.p_total.sel(scene=s).values, p_incident=ds.p_incident.values))
+                for s in ref]
+        limits.append(max(float(np.nanmax(np.abs(v))) for v in vals))
+    for j, sc in enumerate(scenes):
+        v = dict(p_total=ds.p_total.sel(scene=sc).values, p_incident=ds.p_incident.values)
+        for i, (label, fn) in enumerate(rows):
+            ax = axes[i, j]
+            a = fn(v)
+            lim = limits[i]
+            cmap = "viridis" if label.startswith("|") else "RdBu_r"
+            vmin = 0 if label.startswith("|") else -lim
+            im = ax.pcolormesh(x, y, a, shading="auto", cmap=cmap, vmin=vmin,
+                               vmax=lim if label.startswith("|") else lim)
+            if sc != "ground":
+                _outline(ax, design, lines if sc == "cloak" else None)
+            ax.set_aspect("equal")
+            if i == 0:
+                ax.set_title(f"{sc}: s = {ds.s_scene.sel(scene=sc).item():.3f}")
+            if j == 0:
+                ax.set_ylabel(f"{label}\ny [m]")
+            if i == len(rows) - 1:
+                ax.set_xlabel("x [m]")
+            fig.colorbar(im, ax=ax, shrink=0.8, label="Pa")
+    fig.suptitle(f"{ds.attrs.get('frequency_hz', 0):g} Hz Gaussian beam at "
+                 f"{ds.attrs.get('incidence_deg', 0):g} deg: ground, object, cloak")
+    fig.tight_layout()
+    return fig
+
+
+def geometry_figure(design, lines, holes, summary):
+    """The derived cloak: object, cloak triangles and the Stack's plates with holes."""
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    obj = design.cmap.object_polygon()
+    ax.fill(obj[:, 0], obj[:, 1], color="0.6", label="object")
+    for side in (+1, -1):
+        tri = design.cmap.half_polygon(side)
+        ax.plot(*np.vstack([tri, tri[:1]]).T, "k--", lw=0.8)
+    for k, ln in enumerate(lines):
+        ax.plot(ln[:, 0], ln[:, 1], "b-", lw=1.2, label="plates (Stack cross-section)"
+                if k == 0 else None)
+    hc = np.vstack([h for h in holes if len(h)]) if any(len(h) for h in holes) else None
+    if hc is not None:
+        ax.plot(hc[:, 0], hc[:, 1], "r.", ms=2, label="hole centres")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"cloak: w = {summary['w']:.3f} m, H1 = {summary['H1']:.3f} m, "
+                 f"H2 = {summary['H2']:.3f} m, tilt = {summary['plate_tilt_deg']:.2f} deg, "
+                 f"packing ratio {summary['packing_ratio']:.1f}")
+    fig.tight_layout()
+    return fig
+
+
+def models_figure(summary, models):
+    """s per cloak model against the bare object."""
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    names = ["object"] + list(models)
+    vals = [summary["s_object"]] + [summary[f"s_cloak_{m}"] for m in models]
+    ax.bar(names, vals, color=["0.5"] + ["C0"] * len(models))
+    ax.axhline(0.3 * summary["s_object"], color="r", ls="--", lw=1, label="0.3 s_object (target)")
+    ax.set_ylabel("s = ||p - p_ground|| / ||p_ground - p_inc||")
+    ax.set_title("scattering metric per plate model")
+    ax.legend()
+    plt.setp(ax.get_xticklabels(), rotation=20, ha="right")
+    fig.tight_layout()
+    return fig
+
+
+def scan_figure(scan):
+    """Design freedom: s of the homogenised cloak and of the object vs hole diameter / member."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+    for ax, dim, label in ((axes[0], "hole_diameter", "hole diameter [m]"),
+                           (axes[1], "member_c", "family member c = det A")):
+        if dim not in scan.dims:
+            ax.set_visible(False)
+            continue
+        s = scan.sel(kind=dim) if "kind" in scan.dims else scan
+        ax.plot(s[dim], s[f"s_object_{dim}"], "o-", label="object")
+        ax.plot(s[dim], s[f"s_cloak_{dim}"], "s-", label="homogenised cloak")
+        ax.plot(s[dim], s[f"ratio_{dim}"], "k^:", label="ratio")
+        ax.set_xlabel(label)
+        ax.set_ylabel("s")
+        ax.legend()
+    fig.suptitle("design freedom (each point: its own triangle and object)")
+    fig.tight_layout()
+    return fig
+
+
+def bandwidth_figure(ds):
+    """s_cloak / s_object over frequency and incidence, and the 45-deg cut."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    r = ds.ratio.transpose("incidence", "frequency")
+    im = axes[0].pcolormesh(ds.frequency, np.rad2deg(ds.incidence), r, shading="auto",
+                            cmap="magma_r", vmin=0, vmax=1.5)
+    axes[0].contour(ds.frequency, np.rad2deg(ds.incidence), r, levels=[0.5], colors="c")
+    fig.colorbar(im, ax=axes[0], label="s_cloak / s_object")
+    axes[0].set_xlabel("frequency [Hz]")
+    axes[0].set_ylabel("incidence [deg]")
+    axes[0].set_title("cloak efficiency (cyan: 0.5)")
+    i = int(np.argmin(np.abs(np.rad2deg(ds.incidence.values) - ds.attrs["incidence_ref_deg"])))
+    axes[1].plot(ds.frequency, ds.s_object.isel(incidence=i), "o-", label="object")
+    axes[1].plot(ds.frequency, ds.s_cloak.isel(incidence=i), "s-", label="cloak")
+    axes[1].set_xlabel("frequency [Hz]")
+    axes[1].set_ylabel("s")
+    axes[1].set_title(f"incidence {np.rad2deg(ds.incidence.values[i]):.0f} deg")
+    axes[1].legend()
+    fig.tight_layout()
+    return fig
+
+
+def deployment_figure(ds, profiles):
+    """s_cloak as the stack deploys, and plate profiles at a few fold angles."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    th = np.rad2deg(ds.theta.values)
+    axes[0].plot(th, ds.s_cloak, "s-", label="cloak (deploying stack)")
+    axes[0].axhline(float(ds.s_object), color="0.4", ls="--", label="bare object")
+    axes[0].set_xlabel("fold angle theta [deg] (0 = deployed)")
+    axes[0].set_ylabel("s")
+    axes[0].legend()
+    axes[0].set_title("s_cloak vs deployment")
+    for (theta, lines), c in zip(profiles.items(), plt.cm.viridis(np.linspace(0, 1, len(profiles))),
+                                 strict=True):
+        for k, ln in enumerate(lines):
+            axes[1].plot(ln[:, 0], ln[:, 1], "-", color=c, lw=0.8,
+                         label=f"theta = {np.rad2deg(theta):.0f} deg" if k == 0 else None)
+    axes[1].set_aspect("equal")
+    axes[1].set_xlabel("x [m]")
+    axes[1].set_ylabel("y [m]")
+    axes[1].legend(fontsize=7)
+    axes[1].set_title("plate cross-sections (right half)")
+    fig.tight_layout()
+    return fig
