@@ -24,7 +24,8 @@ CLAIMS: list[Claim] = [
           paper_value=6.9e4, rel_tol=0.3, unit="N/m", reproducible=False,
           reason="our model gives 6.1e3 N/m (11x lower); the sensitivity study spans "
                  "1.5e3-1.8e4 N/m (clamped base highest), close to the independent model's "
-                 "2e3-5.5e4 N/m; " + _OPEN,
+                 "2e3-5.5e4 N/m; refining the mesh lowers it further (5.5e3 and 4.3e3 N/m "
+                 "at refine 2 and 3, docs/mechanics.md); " + _OPEN,
           figure="stiffness_vs_eta.png", paper_figure="Fig. Stiffness(b)"),
     Claim(id="mechanics.K_max", text="highest K_xy among the polar plots 1.1e5 N/m",
           where="Sec. Directional stiffness", case="stiffness", key="K_xy_max_N_per_m",
@@ -46,6 +47,24 @@ CLAIMS: list[Claim] = [
           reason="varying the link thickness t2 alone we get about 0.2: in our model the "
                  "paperboard sheets, not the links, carry most of the compliance",
           figure="sensitivity.png"),
+    Claim(id="mechanics.fold60_rigid", text="flat-foldable eta = 60 deg: the elastic folding "
+          "path shows no observable difference from the rigid one",
+          where="Sec. Elastic folding paths, Fig. FoldingPaths(a)", case="folding_paths",
+          key="eta60_max_beta_dev_deg", paper_value=0.0, abs_tol=2.0, unit="deg",
+          reproducible=False,
+          reason="from a 2 deg pre-fold (the exactly flat start buckles first into a non-Miura "
+                 "mode at 0.37 N against 1.86 N for the Miura field) we get max |beta - "
+                 "beta_rigid| = 8.0 deg up to theta = 70 deg, independent of the step size "
+                 "(8.04/8.03/8.03 deg for lam0 = 0.4/0.2/0.07)",
+          figure="folding_paths.png", paper_figure="Fig. FoldingPaths(a, i)"),
+    Claim(id="mechanics.fold120_rigid", text="self-locking eta = 120 deg: the elastic path "
+          "shows no observable difference from the rigid one before locking",
+          where="Sec. Elastic folding paths, Fig. FoldingPaths(b)", case="folding_paths",
+          key="eta120_max_beta_dev_deg", paper_value=0.0, abs_tol=2.0, unit="deg",
+          reproducible=False,
+          reason="from a 2 deg pre-fold we get 12.3 deg before the locking angle 35.3 deg; "
+                 "links on different panels lean differently (spread up to ~20 deg)",
+          figure="folding_paths.png", paper_figure="Fig. FoldingPaths(b, i)"),
     Claim(id="mechanics.eta_star_symmetric", text="x-y coupling of the compliance vanishes at "
           "eta* (a circular polar plot) for the mirror-symmetric supports",
           where="new", case="stiffness", key="coupling_at_eta_star", beyond_paper=True,
