@@ -13,7 +13,7 @@ iteration j, with tangent K, reference load P and residual R = lam P - f_int:
     j > 1:  dlam = -(u_P^{k,1} . u_R) / (u_P^{k,1} . u_P)
 
 The constraint of the corrector keeps the iterations orthogonal to the first
-predictor of the increment (the "modified" form).  One sparse LU factorisation
+predictor of the increment (the "modified" form).  One factorisation
 per iteration serves both right-hand sides.  An increment that fails to
 converge is retried with half the step (``max_cuts`` times), then the solver
 raises :class:`ConvergenceError` naming the increment, or stops and reports it.
@@ -49,7 +49,6 @@ class SingularStiffnessError(ValueError):
     """The free-DOF stiffness is singular: a mechanism or rigid motion is left unconstrained."""
 
 
-_DEBUG = False
 BLAS_THREADS = 1  # threads of scipy's OpenBLAS inside the dense/banded factorisations
 BAND_MAX_FLOPS = 1.5e9  # banded Cholesky (n kd^2) up to this cost ("auto"), else SuperLU
 
@@ -442,8 +441,6 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
                 f_k, data, asm = tangent(xk)
                 R = lam_k * P - f_k
                 res = np.linalg.norm(R) / max(abs(lam_k) * np.linalg.norm(P), 1e-300)
-                if _DEBUG:
-                    print("it", it, res)
                 if res < tol and it > 2 or res < 1e-3 * tol:
                     ok = True
                     last = (f_k, data, asm)

@@ -91,3 +91,6 @@ def test_folding_paths_case_quick(tmp_path):
     s = json.loads((run / "summary.json").read_text())
     assert s["eta60_converged"] and s["eta60_max_beta_dev_deg"] < 10.0
     assert s["eta90_corner_deg"] < 3.0
+    # the flat-state diagnosis: the Miura field is far above the first buckling load
+    assert s["eta60_flat_miura_load_N"] > 3.0 * s["eta60_flat_buckling_N"][0] > 0
+    assert s["eta90_flat_miura_load_N"] is None  # rigid velocity undefined at the branch point
