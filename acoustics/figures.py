@@ -131,11 +131,13 @@ def bandwidth_figure(ds):
     r = ds.ratio.transpose("incidence", "frequency")
     im = axes[0].pcolormesh(ds.frequency, np.rad2deg(ds.incidence), r, shading="auto",
                             cmap="magma_r", vmin=0, vmax=1.5)
-    axes[0].contour(ds.frequency, np.rad2deg(ds.incidence), r, levels=[0.5], colors="c")
+    thr = float(ds.attrs.get("works_ratio", 0.5))
+    if r.shape[0] > 1 and r.shape[1] > 1:
+        axes[0].contour(ds.frequency, np.rad2deg(ds.incidence), r, levels=[thr], colors="c")
     fig.colorbar(im, ax=axes[0], label="s_cloak / s_object")
     axes[0].set_xlabel("frequency [Hz]")
     axes[0].set_ylabel("incidence [deg]")
-    axes[0].set_title("cloak efficiency (cyan: 0.5)")
+    axes[0].set_title(f"cloak efficiency (cyan: {thr:g})")
     i = int(np.argmin(np.abs(np.rad2deg(ds.incidence.values) - ds.attrs["incidence_ref_deg"])))
     axes[1].plot(ds.frequency, ds.s_object.isel(incidence=i), "o-", label="object")
     axes[1].plot(ds.frequency, ds.s_cloak.isel(incidence=i), "s-", label="cloak")

@@ -324,7 +324,7 @@ class BandwidthParams(_Geometry):
     incidence_max: float = param(_D(60.0), "largest incidence", angle=True, lo=-80, hi=80)
     n_incidence: int = param(7, "incidence angles", lo=1)
     model: str = param("impedance", "cloak model", choices=PLATE_MODELS)
-    works_ratio: float = param(0.5, "the cloak 'works' where s_cloak / s_object <= this", lo=0,
+    works_ratio: float = param(0.6, "the cloak 'works' where s_cloak / s_object <= this", lo=0,
                                lo_open=True)
 
     def __post_init__(self) -> None:
@@ -414,6 +414,7 @@ class CloakBandwidth:
                         incidence=("incidence", angles, dict(units="rad"))))
         iref = int(np.argmin(np.abs(angles - p.incidence)))
         ds.attrs.update(incidence_ref_deg=float(np.rad2deg(angles[iref])), model=p.model,
+                        works_ratio=p.works_ratio,
                         time_convention=TIME_CONVENTION,
                         **{f"{n}_{k}": v for n, st in stats.items() for k, v in st.items()})
         f0 = 0.5 * (p.f_min + p.f_max)
@@ -449,7 +450,7 @@ class DeploymentParams(_Geometry):
                                       "fold angles (0 = deployed)", angle=True, lo=0, hi=90)
     model: str = param("impedance", "plate model", choices=("impedance", "impedance_slit",
                                                             "rigid"))
-    works_ratio: float = param(0.5, "the cloak 'works' where s_cloak / s_object <= this", lo=0,
+    works_ratio: float = param(0.6, "the cloak 'works' where s_cloak / s_object <= this", lo=0,
                                lo_open=True)
 
 
