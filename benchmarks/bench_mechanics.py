@@ -68,9 +68,11 @@ def sheet_fold(n_cells: int, n_steps: int, reps: int) -> None:
     print(f"N4B5 {n_cells}x{n_cells} cells, {m.model.n_dof} DOF: {res.n_increments} increments, "
           f"{st['tangents']} Newton iterations ({st['cholesky']} positive definite), "
           f"theta 5 -> {np.rad2deg(th):.1f} deg, {res.message}")
-    ref = MERLIN.get(n_cells, np.nan)
+    ref = MERLIN.get(n_cells)
+    vs = (f"{ref / per_it:.0f}x faster than MERLIN2's {ref:g} s" if ref
+          else "no MERLIN2 reference at this size")
     print(f"   per iteration (path wall / iterations, best of {reps}): {1e3 * per_it:.2f} ms = "
-          f"{ref / per_it:.0f}x faster than MERLIN2's {ref:g} s; "
+          f"{vs}; "
           f"assembly {1e3 * st['t_assembly_s'] / st['assemblies']:.2f} ms, factorisation "
           f"{1e3 * st['t_factor_s'] / st['tangents']:.2f} ms ({st['method']}), 2 solves "
           f"{1e3 * st['t_solve_s'] / st['tangents']:.2f} ms")

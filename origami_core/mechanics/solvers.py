@@ -137,49 +137,28 @@ class _Layouts:
         return "dense" if dense <= BAND_MAX_FLOPS else "superlu"
 
 
-def _openblas():
-    """(get, set) of the thread count of the OpenBLAS bundled with scipy's wheels, or None.
-
-    The factorisations here are small (n kd^2 of 1e6..1e9 flops); on the shared
-    2-core machines OpenBLAS threads that spin against other jobs made a 162 x 162
-    Cholesky take 240 ms instead of 0.1 ms, so they run single-threaded.
-    """
-    import ctypes
-    import glob
-    import os
-
-    import scipy
-
-    root = os.path.dirname(os.path.dirname(scipy.__file__))
-    for path in glob.glob(os.path.join(root, "scipy.libs", "libscipy_openblas*.so*")):
-        try:
-            lib = ctypes.CDLL(path)
-            get, set_ = lib.scipy_openblas_get_num_threads, lib.scipy_openblas_set_num_threads
-        except (OSError, AttributeError):
-            continue
-        get.restype = ctypes.c_int
-        set_.argtypes = [ctypes.c_int]
-        return get, set_
-    return None
-
-
-_OPENBLAS = _openblas()
+_CONTROLLER = None  # threadpoolctl.ThreadpoolController, created on first use
 
 
 @contextmanager
 def _blas_threads(n: int):
-    if _OPENBLAS is None or n <= 0:
+    """Limit BLAS (OpenBLAS of numpy and scipy) to ``n`` threads inside the block.
+
+    The factorisations here are small (n kd^2 of 1e6..1e9 flops); on the shared
+    2-core machines BLAS threads that spin against other jobs made a 162 x 162
+    Cholesky take 240 ms instead of 0.1 ms, so they run single-threaded.
+    threadpoolctl's limit costs ~20 us per call.
+    """
+    global _CONTROLLER
+    if n <= 0:
         yield
         return
-    get, set_ = _OPENBLAS
-    old = get()
-    if old != n:
-        set_(n)
-    try:
+    if _CONTROLLER is None:
+        from threadpoolctl import ThreadpoolController
+
+        _CONTROLLER = ThreadpoolController()
+    with _CONTROLLER.limit(limits=n, user_api="blas"):
         yield
-    finally:
-        if old != n:
-            set_(old)
 
 
 def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiffness",
