@@ -56,13 +56,26 @@ def mass(u, v, w):
 
 @LinearForm(dtype=np.complex128)
 def rhs_rigid(v, w):
-    """``- (grad p_bg . n) v`` on rigid facets; ``w.gx, w.gy``: background gradient."""
-    return -(w.gx * w.n[0] + w.gy * w.n[1]) * v
+    """``- (D grad p_bg . n) v`` on rigid facets; ``w.gx, w.gy``: background gradient,
+    ``w.dx, w.dy``: the diagonal PML tensor ``(s_y / s_x, s_x / s_y)`` (1 outside the PML,
+    where facets reach into it only for test geometries such as a screen across a duct)."""
+    return -(w.dx * w.gx * w.n[0] + w.dy * w.gy * w.n[1]) * v
 
 
 def pml_stretch(xi: NDArray[np.float64], thickness: float, beta0: float) -> CArray:
     """Complex stretch ``1 + i beta0 (xi / L)^2`` at depth ``xi`` >= 0 [m] into the layer."""
     return 1.0 + 1j * beta0 * (np.clip(xi, 0.0, None) / thickness) ** 2
+
+
+def stretches(sm: SceneMesh, x: NDArray[np.float64], beta0: float) -> tuple[CArray, CArray]:
+    """PML stretches ``(s_x, s_y)`` at points ``x`` (2, ...): 1 in the physical box."""
+    x0, x1, y0, y1 = sm.scene.box
+    L = max(sm.pml_thickness, 1e-300)
+    xx, yy = x[0], x[1]
+    sx = pml_stretch(np.maximum(x0 - xx, xx - x1), L, beta0)
+    below = (y0 - yy) if not sm.scene.ground else np.zeros_like(yy)
+    sy = pml_stretch(np.maximum(below, yy - y1), L, beta0)
+    return sx, sy
 
 
 def coefficients(sm: SceneMesh, x: NDArray[np.float64], beta0: float,
@@ -80,27 +93,26 @@ def coefficients(sm: SceneMesh, x: NDArray[np.float64], beta0: float,
         a11[on], a12[on], a22[on], m[on] = r[0, 0], r[0, 1], r[1, 1], med.kappa_inv
     pml = reg == REGION_PML
     if pml.any() and sm.pml_thickness > 0:
-        x0, x1, y0, y1 = sm.scene.box
-        L = sm.pml_thickness
-        xx, yy = x[0][pml], x[1][pml]
-        sx = pml_stretch(np.maximum(x0 - xx, xx - x1), L, beta0)
-        below = (y0 - yy) if not sm.scene.ground else np.zeros_like(yy)
-        sy = pml_stretch(np.maximum(below, yy - y1), L, beta0)
+        sx, sy = stretches(sm, x[:, pml], beta0)
         a11[pml], a22[pml], m[pml] = sy / sx, sx / sy, sx * sy
     assert not np.any(reg < REGION_PML)
     _ = REGION_AIR
     return dict(a11=a11, a12=a12, a22=a22, m=m)
 
 
-def jump_matrix(basis_plus, basis_minus, weight: float) -> sparse.csr_matrix:
+def jump_matrix(basis_plus, basis_minus, weight: float, sm: SceneMesh | None = None,
+                beta0: float = 0.0) -> sparse.csr_matrix:
     """``weight * int [u][v]`` over paired facets (two FacetBasis on the two faces).
+
+    Inside a PML the line element is stretched: ``ds~ = |(s_x t_x, s_y t_y)| ds``
+    (``t`` the facet tangent), which matters only where a plate crosses the layer.
 
     The quadrature points of the two faces are matched by position (a pair of
     facets may be oriented oppositely; the Gauss rule is symmetric, so a
     reversed facet is a reversal of its point order).
     """
-    xp = basis_plus.global_coordinates().value  # (2, nf, nq)
-    xm = basis_minus.global_coordinates().value
+    xp = np.asarray(basis_plus.global_coordinates())  # (2, nf, nq)
+    xm = np.asarray(basis_minus.global_coordinates())
     same = np.abs(xp - xm).max(axis=(0, 2))
     flip = np.abs(xp - xm[:, :, ::-1]).max(axis=(0, 2)) < same
     scale = np.abs(xp).max() + 1.0
@@ -109,9 +121,13 @@ def jump_matrix(basis_plus, basis_minus, weight: float) -> sparse.csr_matrix:
     xm = np.take_along_axis(xm, perm[None], axis=2)
     if np.abs(xp - xm).max() > 1e-9 * scale:
         raise RuntimeError("plate faces do not pair up facet by facet")
-    dx = basis_plus.dx  # (nf, nq), identical on both faces
-    vals = [np.array([basis_plus.basis[i][0].value for i in range(basis_plus.Nbfun)]),
-            -np.take_along_axis(np.array([basis_minus.basis[i][0].value
+    dx = basis_plus.dx.astype(complex)  # (nf, nq), identical on both faces
+    if sm is not None and sm.pml_thickness > 0:
+        sx, sy = stretches(sm, xp, beta0)
+        nrm = np.asarray(basis_plus.normals)
+        dx = dx * np.sqrt((sx * nrm[1]) ** 2 + (sy * nrm[0]) ** 2)
+    vals = [np.array([np.asarray(basis_plus.basis[i][0]) for i in range(basis_plus.Nbfun)]),
+            -np.take_along_axis(np.array([np.asarray(basis_minus.basis[i][0])
                                           for i in range(basis_minus.Nbfun)]),
                                 np.broadcast_to(perm[None], (basis_minus.Nbfun,) + perm.shape),
                                 axis=2)]

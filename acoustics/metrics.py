@@ -31,8 +31,8 @@ def l2_error(system, u: NDArray[np.complex128],
     sm = system.sm
     phys = np.flatnonzero(sm.region != REGION_PML)
     b = Basis(sm.mesh, system.elem, elements=phys, intorder=intorder)
-    uh = b.interpolate(u).value
-    x = b.global_coordinates().value
+    uh = np.asarray(b.interpolate(u))
+    x = np.asarray(b.global_coordinates())
     ex = exact(x[0], x[1])
     num = np.sum(np.abs(uh - ex) ** 2 * b.dx)
     den = np.sum(np.abs(ex) ** 2 * b.dx)

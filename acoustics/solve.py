@@ -178,7 +178,7 @@ class HelmholtzSystem:
         L = sm.pml_thickness
         self.beta0 = (3.0 * math.log(1.0 / opts.pml_reflection) / (2.0 * k_ref * L)
                       if L > 0 else 0.0)
-        xq = self.basis.global_coordinates().value
+        xq = np.asarray(self.basis.global_coordinates())
         c = forms.coefficients(sm, xq, self.beta0)
         self.K = forms.stiffness.assemble(self.basis, **c).tocsr()
         self.M = forms.mass.assemble(self.basis, m=c["m"]).tocsr()
@@ -189,27 +189,31 @@ class HelmholtzSystem:
                 continue
             bp = FacetBasis(mesh, self.elem, facets=fp, intorder=io)
             bm = FacetBasis(mesh, self.elem, facets=fm, intorder=io)
-            self.J = self.J + forms.jump_matrix(bp, bm, 1.0 / plate.ell)
+            self.J = self.J + forms.jump_matrix(bp, bm, 1.0 / plate.ell, sm, self.beta0)
         self.B = None
         if opts.boundary == "abc":
             ob = FacetBasis(mesh, self.elem, facets=sm.outer_facets, intorder=io)
-            self.B = forms.mass.assemble(ob, m=np.ones(ob.global_coordinates().value.shape[1:]))
+            ones = np.ones(np.asarray(ob.global_coordinates()).shape[1:])
+            self.B = forms.mass.assemble(ob, m=ones)
         # right-hand-side bases: only where the background has a source
         self.rigid_basis = (FacetBasis(mesh, self.elem, facets=sm.rigid_facets, intorder=io + 1)
                             if sm.rigid_facets.size else None)
         if self.rigid_basis is not None:
-            xq = self.rigid_basis.global_coordinates().value
+            xq = np.asarray(self.rigid_basis.global_coordinates())
             scale = max(1e-12, float(np.abs(xq).max()))
             key = np.round(xq.reshape(2, -1).T / (1e-9 * scale)).astype(np.int64)
             _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
             self.rigid_points = xq.reshape(2, -1)[:, first]
             self.rigid_inverse = inv.reshape(xq.shape[1:])
+            sx, sy = forms.stretches(sm, xq, self.beta0)
+            self.rigid_tensor = dict(dx=sy / sx, dy=sx / sy)
         med = np.flatnonzero(sm.region >= 0)
         self.media_dofs = np.zeros(0, np.int64)
         self.K_media = self.M_media = None
         if med.size:  # frequency-independent medium contrasts (R - I) and (m - 1)
             mb = Basis(mesh, self.elem, elements=med, intorder=io)
-            cm = forms.coefficients(sm, mb.global_coordinates().value, self.beta0, elements=med)
+            xm = np.asarray(mb.global_coordinates())
+            cm = forms.coefficients(sm, xm, self.beta0, elements=med)
             cm = dict(a11=cm["a11"] - 1.0, a12=cm["a12"], a22=cm["a22"] - 1.0, m=cm["m"] - 1.0)
             self.K_media = forms.stiffness.assemble(mb, **cm).tocsr()
             self.M_media = forms.mass.assemble(mb, m=cm["m"]).tocsr()
@@ -236,7 +240,8 @@ class HelmholtzSystem:
                 shape = self.rigid_inverse.shape
                 b[:, j] += forms.rhs_rigid.assemble(self.rigid_basis,
                                                     gx=gx[self.rigid_inverse].reshape(shape),
-                                                    gy=gy[self.rigid_inverse].reshape(shape))
+                                                    gy=gy[self.rigid_inverse].reshape(shape),
+                                                    **self.rigid_tensor)
             if self.media_dofs.size:
                 # the background interpolated at the P1/P2 nodes of the media
                 # (exact at the nodes, O(h^(p+1)) between them)
