@@ -251,7 +251,7 @@ class Cloak:
 
     def _scan(self, p, ctx, lay, opts):
         holes = list(p.scan_hole_diameters)[: 2 if ctx.quick else None]
-        members = list(p.scan_members)[: 2 if ctx.quick else None]
+        members = list(p.scan_members)[: 1 if ctx.quick else None]
         if not holes and not members:
             return None
         out = {}
@@ -362,7 +362,7 @@ class CloakBandwidth:
 
     def run(self, p: BandwidthParams, ctx: RunContext) -> PipelineResult:
         t0 = time.perf_counter()
-        nf = min(p.n_frequencies, 5) if ctx.quick else p.n_frequencies
+        nf = min(p.n_frequencies, 3) if ctx.quick else p.n_frequencies
         na = min(p.n_incidence, 3) if ctx.quick else p.n_incidence
         freqs = np.linspace(p.f_min, p.f_max, nf)
         angles = np.linspace(p.incidence_min, p.incidence_max, na)

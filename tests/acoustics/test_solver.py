@@ -69,8 +69,8 @@ def test_p2_curved_error_quadrature():
     (2, True, 3.0, 2.7, 3.6),    # isoparametric P2: h^3
 ])
 def test_convergence_order(order, curved, expected, lo, hi):
-    e1, _ = _error(ppw=10, order=order, curved=curved, pml_wavelengths=1.0)
-    e2, _ = _error(ppw=20, order=order, curved=curved, pml_wavelengths=1.0)
+    e1, _ = _error(ppw=8, order=order, curved=curved)
+    e2, _ = _error(ppw=16, order=order, curved=curved)
     rate = np.log2(e1 / e2)
     assert lo < rate < hi, f"measured order {rate:.2f}, expected about {expected}"
 

@@ -1,0 +1,70 @@
+"""The three acoustics cases run end to end (quick settings) and give physical headlines."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from origami_core.runner import run_case
+
+CASES = Path(__file__).resolve().parents[2] / "cases"
+
+
+def _run(name, tmp_path):
+    out = run_case(CASES / f"{name}.toml", out=tmp_path, quick=True, progress=False)
+    summary = json.loads((out / "summary.json").read_text())
+    ds = xr.open_dataset(out / "result.nc", engine="h5netcdf")
+    return out, summary, ds
+
+
+@pytest.fixture(scope="module")
+def cloak(tmp_path_factory):
+    return _run("acoustic_cloak", tmp_path_factory.mktemp("cloak"))
+
+
+def test_acoustic_cloak_headlines(cloak):
+    out, s, ds = cloak
+    # the ideal transformation medium cancels the object's scattering (validates map + FEM)
+    assert s["s_ideal"] < 0.01 * s["s_object"]
+    # the realisable plate cloak helps but is not "near perfect" (impedance mismatch)
+    assert s["s_cloak"] < s["s_object"]
+    assert 0.3 < s["ratio_cloak_object"] < 0.7
+    # a 2-D slit of the hole's diameter has far less inertance: a much worse cloak
+    assert s["hole_over_slit_inertance"] > 5
+    assert s["s_cloak_impedance_slit"] > 2 * s["s_cloak_impedance"]
+    # rigid plates (no holes) do not cloak either
+    assert s["s_cloak_rigid"] > s["s_cloak_impedance"]
+    # the paper's geometry as placed from the Stack cross-section
+    assert s["plate_tilt_deg"] == pytest.approx(23.1, abs=1e-9)
+    assert s["plate_spacing_m"] == pytest.approx(0.05, abs=1e-12)
+    assert s["n_links"] == 80 and s["n_sheets"] == 9
+    # impedance mismatch of the matched design (PAPER_NOTES: kappa ~ 0.4 kappa0 asked)
+    assert s["required_kappa_ratio"] == pytest.approx(0.39, abs=0.02)
+    assert s["impedance_ratio"] > 2
+    for fig in ("fields", "geometry", "models", "design_scan"):
+        assert (out / "figures" / f"{fig}.png").is_file()
+    assert set(ds.scene.values) == {"ground", "object", "cloak", "ideal"}
+    assert np.isfinite(ds.s_model.values).all()
+    assert s["residual_impedance"] < 1e-10
+
+
+def test_cloak_bandwidth(tmp_path, cloak):
+    _, s, ds = _run("cloak_bandwidth", tmp_path)
+    assert ds.ratio.dims == ("frequency", "incidence")
+    assert 300.0 in s["frequencies_hz"] and 45.0 in s["incidence_deg"]
+    # same scene and frequency as acoustic_cloak, on the sweep's 400 Hz mesh
+    assert s["ratio_at_f0"] == pytest.approx(cloak[1]["ratio_cloak_object"], rel=0.03)
+    assert s["residual_max"] < 1e-10
+    assert np.isfinite(ds.s_cloak.values).all()
+
+
+def test_cloak_deployment(tmp_path):
+    _, s, ds = _run("cloak_deployment", tmp_path)
+    assert s["n_invalid"] == 0
+    r = s["ratio"]
+    assert s["theta_deg"][0] == 0.0 and s["theta_deg"][-1] == pytest.approx(85.0)
+    # the folded stack does not cloak: the paper's "only when fully deployed"
+    assert r[0] < 0.7 < r[-1]
+    assert ds.plate_spacing.values[0] == pytest.approx(0.05)
