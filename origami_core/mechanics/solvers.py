@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,6 +32,7 @@ from numpy.typing import NDArray
 from scipy.linalg import get_lapack_funcs
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+from ..threads import blas_threads
 from .model import BarHingeModel, SparseAssembler
 
 __all__ = ["ConvergenceError", "SingularStiffnessError", "factorize", "factorize_data",
@@ -137,30 +137,6 @@ class _Layouts:
         return "dense" if dense <= BAND_MAX_FLOPS else "superlu"
 
 
-_CONTROLLER = None  # threadpoolctl.ThreadpoolController, created on first use
-
-
-@contextmanager
-def _blas_threads(n: int):
-    """Limit BLAS (OpenBLAS of numpy and scipy) to ``n`` threads inside the block.
-
-    The factorisations here are small (n kd^2 of 1e6..1e9 flops); on the shared
-    2-core machines BLAS threads that spin against other jobs made a 162 x 162
-    Cholesky take 240 ms instead of 0.1 ms, so they run single-threaded.
-    threadpoolctl's limit costs ~20 us per call.
-    """
-    global _CONTROLLER
-    if n <= 0:
-        yield
-        return
-    if _CONTROLLER is None:
-        from threadpoolctl import ThreadpoolController
-
-        _CONTROLLER = ThreadpoolController()
-    with _CONTROLLER.limit(limits=n, user_api="blas"):
-        yield
-
-
 def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiffness",
                    rcond: float = 1e-13, method: str = "auto") -> Factorization:
     """Factorise the symmetric matrix given by its upper-triangle ``data`` on ``asm``.
@@ -178,7 +154,7 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
         lay = asm._layouts = _Layouts(asm)
     if method == "auto":
         method = lay.auto()
-    with _blas_threads(BLAS_THREADS):
+    with blas_threads(BLAS_THREADS):
         return _factorize(lay, asm, data, what, rcond, method)
 
 
@@ -224,7 +200,7 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
 
 def _threaded(fn: Callable[[Array], Array]) -> Callable[[Array], Array]:
     def run(b: Array) -> Array:
-        with _blas_threads(BLAS_THREADS):
+        with blas_threads(BLAS_THREADS):
             return fn(b)
     return run
 
