@@ -31,9 +31,9 @@ from scipy import sparse
 from scipy.sparse.linalg import splu
 
 from origami_core.cases import check_range
+from origami_core.threads import single_threaded_blas
 
 from . import forms
-from ._blas import single_threaded_blas
 from .constants import C0, TIME_CONVENTION, wavelength, wavenumber
 from .mesh import REGION_AIR, MeshSizes, SceneMesh, build_mesh
 from .sampling import probe_matrix

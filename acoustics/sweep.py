@@ -23,7 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.sparse.linalg import splu
 
-from ._blas import single_threaded_blas
+from origami_core.threads import single_threaded_blas
+
 from .solve import HelmholtzSystem
 
 __all__ = ["SweepResult", "sweep"]

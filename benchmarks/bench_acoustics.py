@@ -63,10 +63,10 @@ def cylinder_table(ppws, smoke=False):
 def solver_table(smoke=False):
     from scipy.sparse.linalg import splu
 
-    from acoustics._blas import single_threaded_blas
     from acoustics.constants import wavenumber
     from acoustics.scenes import rigid_cylinder
     from acoustics.solve import HelmholtzSystem, SolverOptions, mesh_for
+    from origami_core.threads import single_threaded_blas
 
     f = 300.0
     k = wavenumber(f)

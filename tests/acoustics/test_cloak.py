@@ -23,10 +23,10 @@ def design():
     return derive_design()
 
 
-def _s(scene, ppw=8.0):
+def _s(scene, ppw=8.0, h_plate=0.025):
     f = 300.0
     k = wavenumber(f)
-    o = SolverOptions(ppw=ppw, h_plate=0.025)
+    o = SolverOptions(ppw=ppw, h_plate=h_plate)
     system = HelmholtzSystem(mesh_for(scene, f, o), o, k)
     sol = system.solve(k)
     x, y = observation_points(scene.observation, 0.05)
@@ -129,7 +129,7 @@ def test_literal_slits_match_their_transfer_impedance(design):
     from acoustics.design import slit_inertance
 
     lay = SceneLayout()
-    s_lit, _, _ = _s(cloak_scene(design, lay, "literal_slit"), ppw=10)
+    s_lit, _, _ = _s(cloak_scene(design, lay, "literal_slit"), ppw=10, h_plate=0.008)
     ell = slit_inertance(0.0, 8e-3, 0.05)
     s_imp, _, _ = _s(cloak_scene(design, lay, "impedance", plate_volume=False, ell=ell), ppw=10)
     assert s_lit == pytest.approx(s_imp, rel=0.03)
