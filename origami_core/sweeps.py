@@ -238,8 +238,10 @@ def _sweep_figures(ds, keys: list[str], folder: Path) -> None:
             ax.plot(da[keys[0]], da, "o-")
             ax.set_xlabel(keys[0])
         else:
-            da.isel({k: 0 for k in keys[2:]}).plot(ax=ax, x=keys[0], add_colorbar=True)
-        ax.set_title(name, fontsize=9)
+            fixed = {k: 0 for k in keys[2:]}
+            da.isel(fixed).plot(ax=ax, x=keys[0], add_colorbar=True)
+        at = ", ".join(f"{k} = {float(ds[k][0]):g}" for k in keys[2:] if da.ndim > 1)
+        ax.set_title(f"{name}" + (f" ({at})" if at else ""), fontsize=9)
     fig.tight_layout()
     fig.savefig(folder / "sweep.png", dpi=110)
     plt.close(fig)
