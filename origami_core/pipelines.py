@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from .assembly import AssemblyParams
 from .cases import param
-from .geometry import Link, MiuraCell
+from .geometry import MiuraCell
 from .kinematics import classify, link_grid, locking_angle_grid, sway_angle
 from .packing import packing_ratio_grid
 from .runner import PipelineResult, RunContext
@@ -19,16 +20,9 @@ __all__ = ["KinematicsParams", "Kinematics", "design_fraction", "flat_foldable_l
 
 
 @dataclass(frozen=True)
-class KinematicsParams:
-    a: float = param(0.04, "Miura panel side a", unit="m", lo=0.0, lo_open=True)
-    b: float = param(0.04, "Miura panel side b", unit="m", lo=0.0, lo_open=True)
-    gamma: float = param(np.deg2rad(60), "sector angle", angle=True, lo=0, hi=90,
-                         lo_open=True, hi_open=True)
+class KinematicsParams(AssemblyParams):
     eta: float = param(np.deg2rad(60), "link orientation of the case's design", angle=True,
                        lo=0, hi=180)
-    d: float = param(0.02, "link length = sheet spacing", unit="m", lo=0.0, lo_open=True)
-    w: float = param(0.01, "link width", unit="m", lo=0.0, lo_open=True)
-    t: float = param(0.6e-3, "link thickness", unit="m", lo=0.0, lo_open=True)
     eta_paths: tuple[float, ...] = param(tuple(np.deg2rad(np.arange(0, 181, 15)).tolist()),
                                          "eta of the beta-theta curves", angle=True,
                                          lo=0, hi=180)
@@ -76,8 +70,7 @@ class Kinematics:
     Params = KinematicsParams
 
     def stack(self, p: KinematicsParams) -> Stack:
-        cell = MiuraCell(p.a, p.b, p.gamma)
-        return Stack.basic_assembly(cell, Link(p.eta, p.d, p.w, p.t))
+        return Stack.basic_assembly(p.cell(), p.link(p.eta))
 
     def run_grid(self, p: KinematicsParams, grid: dict[str, list], ctx: RunContext
                  ) -> xr.Dataset:
@@ -125,8 +118,7 @@ class Kinematics:
         from . import figures
 
         t0 = time.perf_counter()
-        cell = MiuraCell(p.a, p.b, p.gamma)
-        link = Link(p.eta, p.d, p.w, p.t)
+        cell, link = p.cell(), p.link(p.eta)
         stack = self.stack(p)
         cls = classify(cell, link)
         n_eta, n_d, n_gamma = (p.n_eta, p.n_d, p.n_gamma)

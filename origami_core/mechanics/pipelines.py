@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from ..assembly import AssemblyParams
 from ..cases import param
 from ..geometry import Link, MiuraCell
 from ..runner import PipelineResult, RunContext
@@ -21,14 +22,7 @@ PAPER_K_MAX = 1.1e5  # N/m, "the highest K_xy among all polar plots"
 
 
 @dataclass(frozen=True)
-class StiffnessParams:
-    a: float = param(0.04, "Miura panel side a", unit="m", lo=0.0, lo_open=True)
-    b: float = param(0.04, "Miura panel side b", unit="m", lo=0.0, lo_open=True)
-    gamma: float = param(np.deg2rad(60), "sector angle", angle=True, lo=0, hi=90,
-                         lo_open=True, hi_open=True)
-    d: float = param(0.02, "link length = sheet spacing", unit="m", lo=0.0, lo_open=True)
-    w: float = param(0.01, "link width", unit="m", lo=0.0, lo_open=True)
-    t: float = param(0.6e-3, "link thickness t2", unit="m", lo=0.0, lo_open=True)
+class StiffnessParams(AssemblyParams):
     t1: float = param(0.8e-3, "sheet thickness", unit="m", lo=0.0, lo_open=True)
     E1: float = param(1.5e9, "sheet Young's modulus", unit="Pa", lo=0.0, lo_open=True)
     E2: float = param(4.0e9, "link Young's modulus", unit="Pa", lo=0.0, lo_open=True)
@@ -219,14 +213,7 @@ class Stiffness:
 
 
 @dataclass(frozen=True)
-class FoldingPathsParams:
-    a: float = param(0.04, "Miura panel side a", unit="m", lo=0.0, lo_open=True)
-    b: float = param(0.04, "Miura panel side b", unit="m", lo=0.0, lo_open=True)
-    gamma: float = param(np.deg2rad(60), "sector angle", angle=True, lo=0, hi=90,
-                         lo_open=True, hi_open=True)
-    d: float = param(0.02, "link length = sheet spacing", unit="m", lo=0.0, lo_open=True)
-    w: float = param(0.01, "link width", unit="m", lo=0.0, lo_open=True)
-    t: float = param(0.6e-3, "link thickness t2", unit="m", lo=0.0, lo_open=True)
+class FoldingPathsParams(AssemblyParams):
     t1: float = param(0.8e-3, "sheet thickness", unit="m", lo=0.0, lo_open=True)
     E1: float = param(1.5e9, "sheet Young's modulus E0 of the sheets", unit="Pa", lo=0.0,
                       lo_open=True)
