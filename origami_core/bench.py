@@ -34,14 +34,36 @@ def machine_description() -> str:
             f"numpy {np.__version__}")
 
 
-def run_benchmarks(folder: Path = Path("benchmarks"), smoke: bool = False) -> Path:
-    """Run each benchmark script (``--smoke`` for small sizes) and rewrite RESULTS.md."""
+def _demote(section: str) -> str:
+    """Shift a section's markdown headings so that its top level becomes '##'."""
+    import re
+
+    levels = [len(m) for m in re.findall(r"^(#+) ", section, flags=re.M)]
+    shift = 2 - min(levels) if levels else 0
+    return re.sub(r"^(#+) ", lambda m: "#" * (len(m.group(1)) + shift) + " ", section,
+                  flags=re.M)
+
+
+def run_benchmarks(folder: Path = Path("benchmarks"), smoke: bool = False,
+                   only: list[str] | None = None, run: bool = True) -> Path:
+    """Run each benchmark script (``--smoke`` for small sizes) and rewrite RESULTS.md.
+
+    ``only``: names of the areas to run (``kinematics`` runs bench_kinematics.py);
+    ``run=False`` only reassembles RESULTS.md from benchmarks/results/*.md (each
+    section keeps the date and machine it was measured on).
+    """
     folder = Path(folder)
     scripts = sorted(folder.glob("bench_*.py"))
     if not scripts:
         raise ValueError(f"no benchmarks/bench_*.py scripts in {folder}")
+    if only:
+        unknown = set(only) - {s.stem.removeprefix("bench_") for s in scripts}
+        if unknown:
+            raise ValueError(f"--only {', '.join(sorted(unknown))}: no such benchmark in "
+                             f"{folder} (have {', '.join(s.stem for s in scripts)})")
+        scripts = [s for s in scripts if s.stem.removeprefix("bench_") in only]
     failures = []
-    for script in scripts:
+    for script in scripts if run else []:
         cmd = [sys.executable, str(script)] + (["--smoke"] if smoke else [])
         print(f"== {script.name}", file=sys.stderr)
         proc = subprocess.run(cmd, text=True)
@@ -55,7 +77,7 @@ def run_benchmarks(folder: Path = Path("benchmarks"), smoke: bool = False) -> Pa
     if failures:
         text += [f"Failed this run: {', '.join(failures)}", ""]
     for s in sections:
-        text += [s.read_text().rstrip(), ""]
+        text += [_demote(s.read_text().rstrip()), ""]
     out = folder / "RESULTS.md"
     out.write_text("\n".join(text) + "\n")
     return out

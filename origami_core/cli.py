@@ -89,7 +89,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_benchmarks
 
-    print(run_benchmarks(Path(args.dir), smoke=args.smoke))
+    print(run_benchmarks(Path(args.dir), smoke=args.smoke, only=args.only,
+                         run=not args.no_run))
     return 0
 
 
@@ -132,6 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="run benchmarks/ and rewrite benchmarks/RESULTS.md")
     b.add_argument("--dir", default="benchmarks")
     b.add_argument("--smoke", action="store_true", help="small sizes (CI)")
+    b.add_argument("--only", nargs="+", default=None, help="areas to run, e.g. kinematics")
+    b.add_argument("--no-run", action="store_true",
+                   help="only reassemble RESULTS.md from benchmarks/results/*.md")
     b.set_defaults(func=cmd_bench)
     return ap
 
