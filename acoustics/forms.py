@@ -37,8 +37,8 @@ from skfem import BilinearForm, LinearForm
 
 from .mesh import REGION_AIR, REGION_PML, SceneMesh
 
-__all__ = ["stiffness", "mass", "rhs_rigid", "coefficients", "jump_matrix",
-           "pml_stretch"]
+__all__ = ["stiffness", "mass", "rhs_rigid", "rigid_rhs_operator", "coefficients",
+           "jump_matrix", "pml_stretch"]
 
 CArray = NDArray[np.complex128]
 
@@ -60,6 +60,27 @@ def rhs_rigid(v, w):
     ``w.dx, w.dy``: the diagonal PML tensor ``(s_y / s_x, s_x / s_y)`` (1 outside the PML,
     where facets reach into it only for test geometries such as a screen across a duct)."""
     return -(w.dx * w.gx * w.n[0] + w.dy * w.gy * w.n[1]) * v
+
+
+def rigid_rhs_operator(basis, point_index: NDArray[np.int64], n_points: int, dx: CArray,
+                       dy: CArray) -> tuple[sparse.csr_matrix, sparse.csr_matrix]:
+    """:data:`rhs_rigid` as two sparse maps from sampled background gradients to the load vector.
+
+    ``b = S_x @ gx + S_y @ gy`` equals ``rhs_rigid.assemble(basis, gx=..., gy=..., dx=dx,
+    dy=dy)`` when ``gx, gy`` (n_points, ...) are the background gradient at the
+    distinct quadrature points, ``point_index`` (n_facets, n_quad) numbering
+    them.  Built once per mesh, it turns the load of any number of backgrounds
+    and frequencies into sparse products (a sweep never re-runs the form).
+    """
+    phi = np.array([np.asarray(basis.basis[i][0]) for i in range(basis.Nbfun)])  # (nb, nf, nq)
+    nrm = np.asarray(basis.normals)
+    w = -phi * np.asarray(basis.dx)[None]
+    rows = np.broadcast_to(basis.element_dofs[:, :, None], phi.shape).ravel()
+    cols = np.broadcast_to(point_index[None], phi.shape).ravel()
+    shape = (basis.N, n_points)
+    Sx = sparse.coo_matrix(((w * (dx * nrm[0])[None]).ravel(), (rows, cols)), shape=shape)
+    Sy = sparse.coo_matrix(((w * (dy * nrm[1])[None]).ravel(), (rows, cols)), shape=shape)
+    return Sx.tocsr(), Sy.tocsr()
 
 
 def pml_stretch(xi: NDArray[np.float64], thickness: float, beta0: float) -> CArray:

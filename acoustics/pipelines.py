@@ -30,10 +30,11 @@ from .cloak import (
 )
 from .constants import C0, TIME_CONVENTION, wavelength, wavenumber
 from .design import equivalent_slit_width, slit_inertance
-from .fields import GaussianBeam, WithImage
+from .fields import GaussianBeam, WithImage, sample_fields
 from .metrics import cloak_metric, observation_points
 from .sampling import probe_matrix
 from .solve import HelmholtzSystem, SolverOptions, mesh_for, sample_grid
+from .sweep import METHODS as SWEEP_METHODS
 from .sweep import sweep
 
 __all__ = ["Cloak", "CloakBandwidth", "CloakDeployment", "CloakParams", "BandwidthParams",
@@ -107,12 +108,16 @@ def _reflected(scene, x, y, k):
     return scene.background(x, y, k) - scene.incident(x, y, k)
 
 
-def _solve_s(scene, frequency, opts, obs_step, grid_step=None):
-    """Mesh, assemble, solve one scene; its metric s (and optionally its grid fields)."""
+def _solve_s(scene, frequency, opts, obs_step, grid_step=None, mesh_frequency=None,
+             k_ref=None):
+    """Mesh, assemble, solve one scene; its metric s (and optionally its grid fields).
+
+    ``mesh_frequency`` [Hz] / ``k_ref`` [rad/m]: mesh and PML strength of another
+    frequency (a sweep's), default ``frequency``."""
     t0 = time.perf_counter()
     k = wavenumber(frequency)
-    sm = mesh_for(scene, frequency, opts)
-    system = HelmholtzSystem(sm, opts, k)
+    sm = mesh_for(scene, mesh_frequency or frequency, opts)
+    system = HelmholtzSystem(sm, opts, k_ref or k)
     sol = system.solve(k)
     x, y = observation_points(scene.observation, obs_step)
     P, valid = probe_matrix(system, x, y)
@@ -326,6 +331,10 @@ class BandwidthParams(_Geometry):
     model: str = param("impedance", "cloak model", choices=PLATE_MODELS)
     works_ratio: float = param(0.6, "the cloak 'works' where s_cloak / s_object <= this", lo=0,
                                lo_open=True)
+    sweep_method: str = param("auto", "frequency-sweep solver (acoustics.sweep)",
+                              choices=SWEEP_METHODS)
+    sweep_rtol: float = param(1e-6, "relative residual of the recycled sweep solves", lo=0,
+                              hi=1e-2, lo_open=True)
 
     def __post_init__(self) -> None:
         if self.f_max <= self.f_min:
@@ -371,11 +380,7 @@ class CloakBandwidth:
         lay = p.layout()
         opts = p.options(ctx.quick)
         out, stats = {}, {}
-
-        def backgrounds(k):
-            return [WithImage(GaussianBeam(a, p.waist)) for a in angles]
-
-        x = y = None
+        backgrounds = [WithImage(GaussianBeam(a, p.waist)) for a in angles]
         for name, scene in (("object", object_scene(design, lay)),
                             ("cloak", cloak_scene(design, lay, p.model))):
             t = time.perf_counter()
@@ -386,22 +391,29 @@ class CloakBandwidth:
             if not valid.all():
                 raise ValueError("observation region leaves the fluid domain")
             setup = time.perf_counter() - t
-            r = sweep(system, ks, backgrounds, P)
-            s = np.empty((nf, na))
-            for i, k in enumerate(ks):
-                for j, a in enumerate(angles):
-                    bg = WithImage(GaussianBeam(a, p.waist))
-                    refl = bg(x, y, k) - bg.field(x, y, k)
-                    s[i, j] = cloak_metric(r.values[i, j], refl)
+            r = sweep(system, ks, backgrounds, P, method=p.sweep_method, rtol=p.sweep_rtol)
+            t = time.perf_counter()
+            # p_ground - p_incident: the incident beams' images, every frequency at once
+            g = backgrounds[0].ground
+            refl = sample_fields(x, 2.0 * g - y, ks, [bg.field for bg in backgrounds])[0]
+            s = np.array([[cloak_metric(r.values[i, j], refl[i, :, j]) for j in range(na)]
+                          for i in range(nf)])
+            metric_s = time.perf_counter() - t
             out[name] = s
             stats[name] = dict(n_dof=system.ndof, setup_s=setup, sweep_s=r.wall_time,
-                               rhs_s=r.rhs_time, factor_s=r.factor_time,
+                               metric_s=metric_s, rhs_s=r.rhs_time, factor_s=r.factor_time,
+                               solve_s=r.solve_time, projection_s=r.projection_time,
                                residual_max=float(r.residual.max()),
-                               n_factorisations=r.n_factorisations)
-        # one single-frequency solve of the cloak, as the speed reference of the sweep
+                               n_factorisations=r.n_factorisations, method=r.method,
+                               iterations_max=int(r.iterations.max()),
+                               iterations_total=int(r.iterations.sum()),
+                               basis_size=r.basis_size)
+        # speed reference: one full single-frequency solve of the cloak (mesh, assembly,
+        # factorisation, metric) on the sweep's mesh, at f0 and the reference incidence
+        f0 = 0.5 * (p.f_min + p.f_max)
         t = time.perf_counter()
-        one = _solve_s(cloak_scene(design, lay, p.model), 0.5 * (p.f_min + p.f_max), opts,
-                       p.obs_step)
+        one = _solve_s(cloak_scene(design, lay, p.model), f0, opts, p.obs_step,
+                       mesh_frequency=p.f_max, k_ref=float(ks.min()))
         one_s = time.perf_counter() - t
         ratio = out["cloak"] / out["object"]
         ds = xr.Dataset(
@@ -414,13 +426,13 @@ class CloakBandwidth:
                         incidence=("incidence", angles, dict(units="rad"))))
         iref = int(np.argmin(np.abs(angles - p.incidence)))
         ds.attrs.update(incidence_ref_deg=float(np.rad2deg(angles[iref])), model=p.model,
-                        works_ratio=p.works_ratio,
+                        works_ratio=p.works_ratio, sweep_rtol=p.sweep_rtol,
                         time_convention=TIME_CONVENTION,
                         **{f"{n}_{k}": v for n, st in stats.items() for k, v in st.items()})
-        f0 = 0.5 * (p.f_min + p.f_max)
         lo, hi = _band(freqs, ratio[:, iref], f0, p.works_ratio)
         i0 = int(np.argmin(np.abs(freqs - f0)))
-        sweep_total = stats["object"]["sweep_s"] + stats["cloak"]["sweep_s"]
+        sc = stats["cloak"]
+        sweep_cloak = sc["setup_s"] + sc["sweep_s"] + sc["metric_s"]
         summary = dict(
             model=p.model, frequencies_hz=freqs.tolist(),
             incidence_deg=np.rad2deg(angles).round(3).tolist(),
@@ -433,12 +445,16 @@ class CloakBandwidth:
             works_fraction=float(np.mean(ratio <= p.works_ratio)),
             ratio_mean=float(ratio.mean()), ratio_min=float(ratio.min()),
             ratio_max=float(ratio.max()),
-            sweep_cloak_s=stats["cloak"]["sweep_s"], one_solve_cloak_s=one_s,
-            sweep_over_one_solve=stats["cloak"]["sweep_s"] / one_s,
-            sweep_total_s=sweep_total, residual_max=max(st["residual_max"]
-                                                        for st in stats.values()),
-            n_dof_cloak=stats["cloak"]["n_dof"], n_dof_object=stats["object"]["n_dof"],
-            lu_memory_one_solve_bytes=one["memory"],
+            sweep_method=sc["method"], sweep_rtol=p.sweep_rtol,
+            sweep_cloak_s=sweep_cloak, one_solve_cloak_s=one_s,
+            sweep_over_one_solve=sweep_cloak / one_s,
+            n_factorisations_cloak=sc["n_factorisations"],
+            iterations_max_cloak=sc["iterations_max"],
+            sweep_total_s=sum(st["setup_s"] + st["sweep_s"] + st["metric_s"]
+                              for st in stats.values()),
+            residual_max=max(st["residual_max"] for st in stats.values()),
+            n_dof_cloak=sc["n_dof"], n_dof_object=stats["object"]["n_dof"],
+            lu_memory_one_solve_bytes=one["memory"], s_cloak_one_solve=one["s"],
             pipeline_wall_s=time.perf_counter() - t0)
         return PipelineResult(ds, summary, dict(bandwidth=figures.bandwidth_figure(ds)))
 

@@ -35,6 +35,7 @@ from origami_core.threads import single_threaded_blas
 
 from . import forms
 from .constants import C0, TIME_CONVENTION, wavelength, wavenumber
+from .fields import sample_fields
 from .mesh import REGION_AIR, MeshSizes, SceneMesh, build_mesh
 from .sampling import probe_matrix
 from .scenes import Scene
@@ -207,6 +208,10 @@ class HelmholtzSystem:
             self.rigid_inverse = inv.reshape(xq.shape[1:])
             sx, sy = forms.stretches(sm, xq, self.beta0)
             self.rigid_tensor = dict(dx=sy / sx, dy=sx / sy)
+            # the rigid load as a sparse map from the background gradient at those points
+            self.rigid_operator = forms.rigid_rhs_operator(
+                self.rigid_basis, self.rigid_inverse, self.rigid_points.shape[1],
+                self.rigid_tensor["dx"], self.rigid_tensor["dy"])
         med = np.flatnonzero(sm.region >= 0)
         self.media_dofs = np.zeros(0, np.int64)
         self.K_media = self.M_media = None
@@ -218,11 +223,26 @@ class HelmholtzSystem:
             self.K_media = forms.stiffness.assemble(mb, **cm).tocsr()
             self.M_media = forms.mass.assemble(mb, m=cm["m"]).tocsr()
             self.media_dofs = np.unique(mb.element_dofs)
+            # only the media columns act on the background: (ndof, n_media) blocks
+            self._K_media_cols = self.K_media.tocsc()[:, self.media_dofs].tocsr()
+            self._M_media_cols = self.M_media.tocsc()[:, self.media_dofs].tocsr()
         self.assembly_time = time.perf_counter() - t0
 
     @property
     def ndof(self) -> int:
         return int(self.basis.N)
+
+    def matrix_terms(self) -> dict[int, sparse.csr_matrix]:
+        """``A(k) = sum_p k^p C_p``: the frequency-independent matrices ``{p: C_p}``.
+
+        ``C_0 = K + J`` (media, PML tensors and plate jumps: the PML stretch does
+        not depend on the frequency), ``C_2 = -M`` and, with the absorbing
+        boundary, ``C_1 = -i B``.
+        """
+        terms = {0: (self.K + self.J).tocsr(), 2: (-self.M).tocsr()}
+        if self.B is not None:
+            terms[1] = (-1j * self.B).tocsr()
+        return terms
 
     def matrix(self, k: float) -> sparse.csc_matrix:
         A = self.K - (k * k) * self.M + self.J
@@ -230,26 +250,54 @@ class HelmholtzSystem:
             A = A - 1j * k * self.B
         return A.tocsc()
 
+    @property
+    def media_points(self) -> NDArray[np.float64]:
+        """(2, n) coordinates of the nodes where the media term samples the background [m]."""
+        return self.basis.doflocs[:, self.media_dofs]
+
+    def rhs_from_samples(self, k: float, gx: CArray | None, gy: CArray | None,
+                         p_media: CArray | None, n: int) -> CArray:
+        """Load vectors (ndof, n) from sampled backgrounds at wavenumber ``k`` [rad/m].
+
+        ``gx, gy`` (n_rigid_points, n): background gradient at :attr:`rigid_points`;
+        ``p_media`` (n_media, n): background at :attr:`media_points`.  Sparse
+        products only (the forms were turned into operators at assembly); ``n``
+        backgrounds.
+        """
+        b = np.zeros((self.ndof, n), complex)
+        if self.rigid_basis is not None:
+            Sx, Sy = self.rigid_operator
+            b += Sx @ gx + Sy @ gy
+        if self.media_dofs.size:
+            # the background interpolated at the P1/P2 nodes of the media
+            # (exact at the nodes, O(h^(p+1)) between them)
+            b -= self._K_media_cols @ p_media - (k * k) * (self._M_media_cols @ p_media)
+        return b
+
+    def sample_backgrounds(self, ks, backgrounds: list
+                           ) -> tuple[CArray | None, CArray | None, CArray | None]:
+        """Background samples for :meth:`rhs_from_samples` at every wavenumber of ``ks``.
+
+        Returns ``gx, gy`` (n_k, n_rigid_points, n) and ``p_media`` (n_k, n_media, n)
+        (None where the scene has no rigid facets / no media), vectorised over
+        points, plane waves, backgrounds and wavenumbers by
+        :func:`acoustics.fields.sample_fields`.
+        """
+        gx = gy = pm = None
+        if self.rigid_basis is not None:
+            _, gx, gy = sample_fields(self.rigid_points[0], self.rigid_points[1], ks,
+                                      backgrounds, gradient=True)
+        if self.media_dofs.size:
+            x = self.media_points
+            pm = sample_fields(x[0], x[1], ks, backgrounds)[0]
+        return gx, gy, pm
+
     def rhs(self, k: float, backgrounds: list) -> CArray:
         """Right-hand sides (ndof, n) for a list of background fields at wavenumber k."""
-        b = np.zeros((self.ndof, len(backgrounds)), complex)
-        for j, bg in enumerate(backgrounds):
-            if self.rigid_basis is not None:
-                # both faces of a plate share their quadrature points: evaluate once
-                _, gx, gy = bg.evaluate(self.rigid_points[0], self.rigid_points[1], k)
-                shape = self.rigid_inverse.shape
-                b[:, j] += forms.rhs_rigid.assemble(self.rigid_basis,
-                                                    gx=gx[self.rigid_inverse].reshape(shape),
-                                                    gy=gy[self.rigid_inverse].reshape(shape),
-                                                    **self.rigid_tensor)
-            if self.media_dofs.size:
-                # the background interpolated at the P1/P2 nodes of the media
-                # (exact at the nodes, O(h^(p+1)) between them)
-                x = self.basis.doflocs[:, self.media_dofs]
-                pn = np.zeros(self.ndof, complex)
-                pn[self.media_dofs] = bg.evaluate(x[0], x[1], k)[0]
-                b[:, j] -= self.K_media @ pn - (k * k) * (self.M_media @ pn)
-        return b
+        gx, gy, pm = self.sample_backgrounds([k], backgrounds)
+        return self.rhs_from_samples(k, None if gx is None else gx[0],
+                                     None if gy is None else gy[0],
+                                     None if pm is None else pm[0], len(backgrounds))
 
     def solve(self, k: float, backgrounds: list | None = None) -> Solution:
         """Factorise at wavenumber ``k`` and solve for each background (default: the scene's)."""

@@ -1,80 +1,481 @@
-"""Frequency sweeps on one assembled system (mesh and matrices built once).
+"""Frequency sweeps on one assembled system: matrices once, few factorisations, shared subspace.
 
-The matrices of :class:`~acoustics.solve.HelmholtzSystem` do not depend on the
-frequency (``A(k) = K + J - k^2 M``, the PML stretch is frequency-independent,
-the media enter through fixed contrast matrices), so a sweep meshes for its
-highest frequency, sets the PML strength for its lowest, assembles once and
-then, per frequency, only evaluates the right-hand sides (all incidence
-angles at once), factorises ``A(k)`` and applies an observation matrix: no
-field is sampled that the outputs do not use.
+:class:`~acoustics.solve.HelmholtzSystem` assembles ``A(k) = sum_p k^p C_p``
+from frequency-independent matrices (``C_0 = K + J``, ``C_2 = -M``, ``C_1 = -i B``
+for the absorbing boundary; the PML stretch does not depend on the frequency).
+:class:`MatrixFamily` puts the ``C_p`` on one sparsity pattern, permuted once
+by the fill-reducing ordering SuperLU picks at the first factorisation, so a
+new frequency costs one vector operation to form ``A(k)`` and a numeric
+factorisation without a new ordering.  The backgrounds of every frequency and
+incidence are sampled in one vectorised pass
+(:meth:`~acoustics.solve.HelmholtzSystem.sample_backgrounds`).
 
-A residual-certified reduced basis (greedy over the band) was tried: on these
-scenes, 8 to 12 wavelengths across, it needed 17 of 21 factorisations to reach
-a residual of 1e-6, so the sweep factorises at every frequency.
+Two solvers (``method``):
+
+* ``"direct"``: factorise at every frequency, all right-hand sides (incidence
+  angles) with one factorisation.
+* ``"recycled"``: factorise at a few *anchor* frequencies (spread evenly in
+  ``k^2``: ``A`` is linear in ``k^2``); every other system is solved by a
+  Galerkin projection onto one subspace shared by all frequencies and
+  right-hand sides, grown by residuals preconditioned with the nearest
+  anchor's LU (a block, multi-frequency form of anchor-preconditioned GMRES
+  with Krylov-subspace recycling; cf. Parks, de Sturler et al., "Recycling
+  Krylov subspaces for sequences of linear systems", SIAM J. Sci. Comput. 28,
+  1651 (2006)).  Each round costs one block solve per anchor and a few dense
+  passes over the basis; a system stops when its true relative residual
+  ``||b - A(k) u|| / ||b||`` is below ``rtol``, and ``iterations`` counts the
+  preconditioner applications it took.  A system still above ``rtol`` after
+  ``max_rounds`` (or when the basis would exceed ``max_basis``) is solved by
+  factorising at its frequency, so the answer is always certified.
+
+``"auto"`` takes ``"recycled"`` for at most two right-hand sides per frequency
+and ``"direct"`` otherwise: with seven incidence angles a block solve with the
+LU costs a sixth of a factorisation and the shared subspace grows by seven
+vectors a round, so the projection no longer pays
+(``benchmarks/results/acoustics.md``).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import sparse
 from scipy.sparse.linalg import splu
 
+from origami_core.cases import check_range
 from origami_core.threads import single_threaded_blas
 
-from .solve import HelmholtzSystem
+from .fields import Field
+from .solve import HelmholtzSystem, SolverOptions
 
-__all__ = ["SweepResult", "sweep"]
+__all__ = ["SweepResult", "MatrixFamily", "sweep", "anchor_indices", "METHODS"]
 
 CArray = NDArray[np.complex128]
+METHODS = ("auto", "direct", "recycled")
 
 
 @dataclass
 class SweepResult:
-    """``observe @ u`` per (frequency, right-hand side) and the solver statistics."""
+    """``observe @ u`` per (frequency, right-hand side) and the solver statistics.
+
+    ``residual``: true relative residual ``||b - A(k) u|| / ||b||`` of every
+    system; ``iterations``: preconditioner applications (0 where the system
+    was solved with its own factorisation); ``anchors``: indices of the
+    factorised wavenumbers.  Times [s]: ``rhs_time`` (sampling the
+    backgrounds, building the loads), ``factor_time``, ``solve_time`` (LU
+    triangular solves), ``projection_time`` (Galerkin systems, basis growth,
+    residuals).
+    """
 
     ks: NDArray[np.float64]
     values: CArray  # (n_k, n_rhs, n_obs)
-    residual: NDArray[np.float64]  # (n_k, n_rhs) relative residual of the direct solves
-    n_factorisations: int
+    residual: NDArray[np.float64]  # (n_k, n_rhs)
+    iterations: NDArray[np.int64]  # (n_k, n_rhs)
+    anchors: NDArray[np.int64]
+    method: str
+    rtol: float
+    basis_size: int
     wall_time: float
     rhs_time: float
     factor_time: float
+    solve_time: float
+    projection_time: float
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def n_factorisations(self) -> int:
+        return int(self.anchors.size)
+
+
+class _Factor:
+    """LU of ``A(k)`` in the family's ordering; :meth:`solve` works in the original one."""
+
+    def __init__(self, lu, perm: NDArray[np.int64] | None, iperm: NDArray[np.int64] | None):
+        self.lu, self.perm, self.iperm = lu, perm, iperm
+
+    def solve(self, b: CArray) -> CArray:
+        if self.perm is None:
+            return self.lu.solve(b)
+        return self.lu.solve(b[self.perm])[self.iperm]
+
+
+class MatrixFamily:
+    """``A(k) = sum_p k^p C_p`` on one sparsity pattern, with one fill-reducing ordering.
+
+    The first :meth:`factorise` orders ``A(k)`` with ``opts.permc_spec``
+    (symmetric mode, diagonal threshold pivoting: see
+    :class:`~acoustics.solve.SolverOptions`); its column permutation is then
+    applied once to the pattern, and later factorisations run SuperLU with the
+    natural ordering on the permuted matrix (same fill, no ordering cost).
+    """
+
+    def __init__(self, terms: dict[int, sparse.spmatrix], opts: SolverOptions):
+        mats = {p: sparse.csr_matrix(c) for p, c in terms.items()}
+        for c in mats.values():
+            c.sum_duplicates()
+            c.sort_indices()
+        pattern = sum(abs(c) for c in mats.values()).tocsr()  # union (no cancellation)
+        pattern.sort_indices()
+        self.n = pattern.shape[0]
+        self.opts = opts
+        self.indptr, self.indices = pattern.indptr, pattern.indices
+        rows = np.repeat(np.arange(self.n), np.diff(pattern.indptr))
+        keys = rows.astype(np.int64) * self.n + pattern.indices
+        self.data = {}
+        for p, c in mats.items():  # each term's values on the common pattern
+            cr = np.repeat(np.arange(self.n), np.diff(c.indptr)).astype(np.int64)
+            pos = np.searchsorted(keys, cr * self.n + c.indices)
+            d = np.zeros(keys.size, complex)
+            d[pos] = c.data
+            self.data[p] = d
+        self.terms = mats
+        self.perm = self.iperm = None
+        self._pdata = self._pindptr = self._pindices = None
+
+    def _combine(self, data: dict[int, CArray], k: float) -> CArray:
+        return sum((k ** p) * d for p, d in data.items())
+
+    def matrix(self, k: float) -> sparse.csr_matrix:
+        """``A(k)`` (CSR, original ordering)."""
+        return sparse.csr_matrix((self._combine(self.data, k), self.indices, self.indptr),
+                                 shape=(self.n, self.n))
+
+    def factorise(self, k: float) -> _Factor:
+        o = self.opts
+        kw = dict(diag_pivot_thresh=o.diag_pivot_thresh,
+                  options=dict(SymmetricMode=o.symmetric_mode))
+        with single_threaded_blas():
+            if self.perm is None:
+                lu = splu(self.matrix(k).tocsc(), permc_spec=o.permc_spec, **kw)
+                self._set_ordering(np.argsort(lu.perm_c))
+                return _Factor(lu, None, None)
+            A = sparse.csc_matrix((self._combine(self._pdata, k), self._pindices,
+                                   self._pindptr), shape=(self.n, self.n))
+            return _Factor(splu(A, permc_spec="NATURAL", **kw), self.perm, self.iperm)
+
+    def _set_ordering(self, perm: NDArray[np.int64]) -> None:
+        """Permute the pattern once (``A[perm][:, perm]``) and map every term's data onto it."""
+        tag = sparse.csr_matrix((np.arange(1.0, self.indices.size + 1), self.indices,
+                                 self.indptr), shape=(self.n, self.n))
+        tp = tag[perm][:, perm].tocsc()
+        tp.sort_indices()
+        src = tp.data.astype(np.int64) - 1
+        self._pindptr, self._pindices = tp.indptr, tp.indices
+        self._pdata = {p: d[src] for p, d in self.data.items()}
+        self.perm = perm
+        self.iperm = np.argsort(perm)
+
+
+def anchor_indices(ks: NDArray[np.float64], n_anchors: int) -> NDArray[np.int64]:
+    """Indices of the ``n_anchors`` wavenumbers of ``ks`` nearest ``k_lo + (k_hi - k_lo)
+    (j + 1/4) / (n_anchors - 1/2)``, j = 0 .. n_anchors - 1.
+
+    Evenly spaced, with the outer anchors half as far from the band edges as from
+    each other: an edge system has subspace vectors from one side only, so it
+    needs a closer anchor (21 frequencies, 4 anchors: indices 1, 7, 13, 19).
+    """
+    k = np.asarray(ks, float)
+    lo, hi = k.min(), k.max()
+    targets = lo + (hi - lo) * (np.arange(n_anchors) + 0.25) / (n_anchors - 0.5)
+    idx = np.unique([int(np.argmin(np.abs(k - t))) for t in targets])
+    return idx.astype(np.int64)
+
+
+class _Basis:
+    """Orthonormal basis ``V`` (n, m) with the Galerkin matrices ``V^H C_p V`` and ``V^H B``."""
+
+    def __init__(self, terms: dict[int, sparse.csr_matrix], B: CArray, capacity: int,
+                 max_size: int, reorthogonalise: bool = True):
+        n = B.shape[0]
+        self.max_size = max_size
+        self.reorth = reorthogonalise
+        self.terms = terms
+        # Q^H C V = (C^T conj(Q))^T V: complex-symmetric terms (C^T = C) need no transpose
+        self.transposes = {p: None if _is_symmetric(c) else c.T.tocsr()
+                           for p, c in terms.items()}
+        self.V = np.zeros((n, capacity), complex, order="F")
+        self.R = {p: np.zeros((capacity, capacity), complex) for p in terms}
+        self.VhB = np.zeros((capacity, B.shape[1]), complex)
+        self.B = B
+        self.m = 0
+
+    def reduced(self, k: float) -> CArray:
+        m = self.m
+        return sum((k ** p) * r[:m, :m] for p, r in self.R.items())
+
+    def _project_out(self, Z: CArray) -> CArray:
+        V = self.V[:, :self.m]
+        return Z - V @ (Z.conj().T @ V).conj().T
+
+    def add(self, Z: CArray, drop: float = 1e-10) -> int:
+        """Orthonormalise the columns of ``Z`` against the basis (block classical Gram-Schmidt,
+        again where a column lost more than 90 % of its norm) and append the independent part;
+        returns how many columns were added."""
+        m = self.m
+        Z = Z / np.maximum(np.linalg.norm(Z, axis=0), 1e-300)
+        if m:
+            Z = self._project_out(Z)
+            low = np.linalg.norm(Z, axis=0) < 0.1  # > 1 digit cancelled
+            if self.reorth and low.any():
+                Z[:, low] = self._project_out(Z[:, low])
+        lam, W = np.linalg.eigh(Z.conj().T @ Z)
+        keep = lam > drop**2
+        if not keep.any():
+            return 0
+        Q = Z @ (W[:, keep] / np.sqrt(lam[keep]))
+        Q = Q @ np.linalg.inv(np.linalg.cholesky(Q.conj().T @ Q).conj().T)  # CholQR pass
+        p = Q.shape[1]
+        if m + p > self.max_size:
+            raise _BasisFull
+        if m + p > self.V.shape[1]:
+            self._grow(max(m + p, 2 * self.V.shape[1]))
+        nt = len(self.terms)
+        # per term: conj(C Q) (-> V^H C Q) and C^T conj(Q) (-> Q^H C V), one pass over V
+        X = np.empty((self.V.shape[0], 2 * nt * p), complex)
+        Qc = Q.conj()
+        for i, (pw, c) in enumerate(self.terms.items()):
+            ct = self.transposes[pw]
+            if ct is None:
+                Y = c @ np.hstack([Q, Qc])
+                np.conjugate(Y[:, :p], out=X[:, 2 * i * p:(2 * i + 1) * p])
+                X[:, (2 * i + 1) * p:(2 * i + 2) * p] = Y[:, p:]
+            else:
+                np.conjugate(c @ Q, out=X[:, 2 * i * p:(2 * i + 1) * p])
+                X[:, (2 * i + 1) * p:(2 * i + 2) * p] = ct @ Qc
+        if m:
+            H = X.T @ self.V[:, :m]  # (2 nt p, m)
+        for i, r in enumerate(self.R.values()):
+            cq = X[:, 2 * i * p:(2 * i + 1) * p]  # conj(C Q)
+            if m:
+                r[:m, m:m + p] = H[2 * i * p:(2 * i + 1) * p].conj().T
+                r[m:m + p, :m] = H[(2 * i + 1) * p:(2 * i + 2) * p]
+            r[m:m + p, m:m + p] = (cq.T @ Q).conj().T  # Q^H C Q
+        self.VhB[m:m + p] = Qc.T @ self.B
+        self.V[:, m:m + p] = Q
+        self.m = m + p
+        return p
+
+    def _grow(self, cap: int) -> None:
+        cap = min(cap, self.max_size)
+        m = self.m
+        V = np.zeros((self.V.shape[0], cap), complex, order="F")
+        V[:, :m] = self.V[:, :m]
+        self.V = V
+        for p, r in self.R.items():
+            r2 = np.zeros((cap, cap), complex)
+            r2[:m, :m] = r[:m, :m]
+            self.R[p] = r2
+        vb = np.zeros((cap, self.VhB.shape[1]), complex)
+        vb[:m] = self.VhB[:m]
+        self.VhB = vb
+
+
+class _BasisFull(Exception):
+    pass
+
+
+def _is_symmetric(c: sparse.csr_matrix) -> bool:
+    d = abs(c - c.T)
+    return d.nnz == 0 or d.max() <= 1e-13 * abs(c).max()
+
+
+def _fields_of(backgrounds, ks) -> list[list[Field]] | list[Field]:
+    return backgrounds if not callable(backgrounds) else [backgrounds(k) for k in ks]
+
+
+def _loads(system: HelmholtzSystem, ks: NDArray[np.float64], backgrounds) -> CArray:
+    """Load vectors (n_k, ndof, n_rhs) of every wavenumber, backgrounds sampled at once."""
+    if callable(backgrounds):  # legacy: a list of fields per wavenumber
+        return np.array([system.rhs(k, backgrounds(k)) for k in ks])
+    gx, gy, pm = system.sample_backgrounds(ks, list(backgrounds))
+    n = len(backgrounds)
+    return np.array([system.rhs_from_samples(k, None if gx is None else gx[i],
+                                             None if gy is None else gy[i],
+                                             None if pm is None else pm[i], n)
+                     for i, k in enumerate(ks)])
 
 
 def sweep(system: HelmholtzSystem, ks: Sequence[float],
-          backgrounds: Callable[[float], list], observe) -> SweepResult:
-    """Solve at every wavenumber of ``ks`` [rad/m] for each field of ``backgrounds(k)``.
+          backgrounds: Sequence[Field] | Callable[[float], list], observe, *,
+          method: str = "auto", rtol: float = 1e-8, n_anchors: int | None = None,
+          max_rounds: int = 30, max_basis: int = 1500) -> SweepResult:
+    """Solve at every wavenumber of ``ks`` [rad/m] for each background field.
 
-    ``observe`` is a sparse (n_obs, ndof) matrix applied to each solution (e.g.
-    :func:`acoustics.sampling.probe_matrix` on the observation region).
+    ``backgrounds``: the fields (one right-hand side each, the same at every
+    wavenumber), or a callable ``k -> list of fields``.  ``observe`` is a
+    sparse (n_obs, ndof) matrix applied to each solution (e.g.
+    :func:`acoustics.sampling.probe_matrix` on the observation region): no
+    other field is formed.  ``method``: ``"auto"``, ``"direct"`` or
+    ``"recycled"`` (module docstring); ``rtol``: relative residual every
+    recycled solve must reach; ``n_anchors``: factorised wavenumbers of the
+    recycled method (default ``ceil(n_k / 5)``).
     """
     t0 = time.perf_counter()
     ks = np.asarray(ks, float)
+    if ks.ndim != 1 or ks.size == 0:
+        raise ValueError(f"ks must be a non-empty 1-D sequence, got shape {ks.shape}")
     if np.any(ks <= 0):
         raise ValueError(f"wavenumbers must be > 0, got min {ks.min():g}")
-    o = system.opts
-    vals, res = [], []
-    t_rhs = t_fac = 0.0
-    for k in ks:  # one factorisation per frequency, all right-hand sides at once
-        t = time.perf_counter()
-        b = system.rhs(k, backgrounds(k))
-        t_rhs += time.perf_counter() - t
-        t = time.perf_counter()
-        A = system.matrix(k)
-        with single_threaded_blas():
-            lu = splu(A, permc_spec=o.permc_spec, diag_pivot_thresh=o.diag_pivot_thresh,
-                      options=dict(SymmetricMode=o.symmetric_mode))
-            u = lu.solve(b)
-        t_fac += time.perf_counter() - t
-        bn = np.linalg.norm(b, axis=0)
-        res.append(np.linalg.norm(A @ u - b, axis=0) / np.where(bn > 0, bn, 1.0))
-        vals.append(np.asarray(observe @ u).T)
-    res = np.array(res)
-    if not np.all(np.isfinite(res)) or not all(np.all(np.isfinite(v)) for v in vals):
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r} is not one of {', '.join(METHODS)}")
+    check_range("rtol", rtol, 0.0, 1e-2, lo_open=True)
+    check_range("max_rounds", max_rounds, 1)
+    n_rhs = len(backgrounds(ks[0])) if callable(backgrounds) else len(backgrounds)
+    if n_rhs == 0:
+        raise ValueError("backgrounds is empty: nothing to solve")
+    if method == "auto":
+        method = "recycled" if (n_rhs <= 2 and ks.size >= 4) else "direct"
+    if n_anchors is None:
+        n_anchors = max(1, int(np.ceil(ks.size / 5)))
+    check_range("n_anchors", n_anchors, 1, ks.size)
+
+    t = time.perf_counter()
+    with single_threaded_blas():
+        B = _loads(system, ks, backgrounds)  # (n_k, ndof, n_rhs)
+    rhs_time = time.perf_counter() - t
+    family = MatrixFamily(system.matrix_terms(), system.opts)
+    run = _direct if method == "direct" else _recycled
+    out = run(family, ks, B, observe, rtol=rtol, n_anchors=n_anchors, max_rounds=max_rounds,
+              max_basis=max_basis)
+    values, res = out["values"], out["residual"]
+    if not (np.all(np.isfinite(res)) and np.all(np.isfinite(values))):
         raise FloatingPointError("non-finite values in the frequency sweep")
-    return SweepResult(ks, np.array(vals), res, int(ks.size), time.perf_counter() - t0,
-                       t_rhs, t_fac)
+    return SweepResult(ks, values, res, out["iterations"], np.asarray(out["anchors"], np.int64),
+                       method, rtol, out.get("basis_size", 0), time.perf_counter() - t0,
+                       rhs_time, out["factor_time"], out["solve_time"],
+                       out.get("projection_time", 0.0), out.get("stats", {}))
+
+
+def _rel_residual(A, u: CArray, b: CArray) -> NDArray[np.float64]:
+    bn = np.linalg.norm(b, axis=0)
+    return np.linalg.norm(b - A @ u, axis=0) / np.where(bn > 0, bn, 1.0)
+
+
+def _direct(family: MatrixFamily, ks, B, observe, **_) -> dict:
+    """One factorisation per wavenumber, every right-hand side with it."""
+    nk, _, nr = B.shape
+    vals = np.empty((nk, nr, observe.shape[0]), complex)
+    res = np.empty((nk, nr))
+    t_fac = t_sol = 0.0
+    for i, k in enumerate(ks):
+        t = time.perf_counter()
+        lu = family.factorise(k)
+        t_fac += time.perf_counter() - t
+        t = time.perf_counter()
+        with single_threaded_blas():
+            u = lu.solve(B[i])
+        t_sol += time.perf_counter() - t
+        res[i] = _rel_residual(family.matrix(k), u, B[i])
+        vals[i] = np.asarray(observe @ u).T
+    return dict(values=vals, residual=res, iterations=np.zeros((nk, nr), np.int64),
+                anchors=np.arange(nk), factor_time=t_fac, solve_time=t_sol)
+
+
+def _recycled(family: MatrixFamily, ks, B, observe, *, rtol, n_anchors, max_rounds,
+              max_basis) -> dict:
+    """Anchor factorisations + a Galerkin subspace shared by every (wavenumber, rhs) system."""
+    nk, n, nr = B.shape
+    nsys = nk * nr
+    kof = np.repeat(np.arange(nk), nr)  # system c = i * nr + r
+    Bf = np.asfortranarray(B.transpose(1, 0, 2).reshape(n, nsys))
+    bn = np.linalg.norm(Bf, axis=0)
+    bn = np.where(bn > 0, bn, 1.0)
+    vals = np.zeros((nsys, observe.shape[0]), complex)
+    res = np.full(nsys, np.inf)
+    its = np.zeros(nsys, np.int64)
+    T = dict(factor=0.0, solve=0.0, proj=0.0)
+    anchors = [int(a) for a in anchor_indices(ks, n_anchors)]
+    lus = {}
+
+    def factor(i):
+        t = time.perf_counter()
+        lus[i] = family.factorise(ks[i])
+        T["factor"] += time.perf_counter() - t
+
+    def lu_solve(i, R):
+        t = time.perf_counter()
+        with single_threaded_blas():
+            z = lus[i].solve(R)
+        T["solve"] += time.perf_counter() - t
+        return z
+
+    for a in anchors:
+        factor(a)
+    k2 = ks**2
+
+    def nearest(c):
+        return anchors[int(np.argmin(np.abs(k2[c] - k2[anchors])))]
+
+    basis = _Basis(family.terms, Bf, capacity=min(max_basis, n, max(64, 4 * nsys)),
+                   max_size=min(max_basis, n))
+    # the anchors' own solutions seed the basis (there the Galerkin solution is exact)
+    seed = np.hstack([lu_solve(a, Bf[:, kof == a]) for a in anchors])
+    t = time.perf_counter()
+    with single_threaded_blas():
+        basis.add(seed)
+    T["proj"] += time.perf_counter() - t
+    done = np.zeros(nsys, bool)
+    rounds = 0
+    direct_extra = []
+    while True:
+        t = time.perf_counter()
+        act = np.flatnonzero(~done)
+        m = basis.m
+        with single_threaded_blas():
+            Y = np.empty((m, act.size), complex)
+            for i in np.unique(kof[act]):
+                sel = kof[act] == i
+                G = basis.reduced(ks[i])
+                try:
+                    Y[:, sel] = np.linalg.solve(G, basis.VhB[:m, act[sel]])
+                except np.linalg.LinAlgError:
+                    Y[:, sel] = np.linalg.lstsq(G, basis.VhB[:m, act[sel]], rcond=None)[0]
+            X = basis.V[:, :m] @ Y
+        R = Bf[:, act] - sum((c @ X) * (ks[kof[act]] ** p) for p, c in family.terms.items())
+        rel = np.linalg.norm(R, axis=0) / bn[act]
+        ok = rel <= rtol
+        res[act] = rel
+        vals[act[ok]] = np.asarray(observe @ X[:, ok]).T
+        done[act[ok]] = True
+        T["proj"] += time.perf_counter() - t
+        if done.all():
+            break
+        bad = act[~ok]
+        rounds += 1
+        grow = rounds <= max_rounds and basis.m + bad.size <= basis.max_size
+        if grow:
+            near = np.array([nearest(c) for c in kof[bad]])
+            Z = np.empty((n, bad.size), complex)
+            for a in np.unique(near):
+                sel = near == a
+                Z[:, sel] = lu_solve(a, R[:, ~ok][:, sel])
+            its[bad] += 1
+            t = time.perf_counter()
+            try:
+                with single_threaded_blas():
+                    grow = basis.add(Z) > 0
+            except _BasisFull:
+                grow = False
+            T["proj"] += time.perf_counter() - t
+        if not grow:  # stalled or out of budget: factorise where systems remain
+            for i in np.unique(kof[bad]):
+                if i not in lus:
+                    factor(i)
+                    direct_extra.append(int(i))
+                cols = np.flatnonzero((kof == i) & ~done)
+                u = lu_solve(i, Bf[:, cols])
+                res[cols] = _rel_residual(family.matrix(ks[i]), u, Bf[:, cols])
+                vals[cols] = np.asarray(observe @ u).T
+                its[cols] = 0
+                done[cols] = True
+            break
+    return dict(values=vals.reshape(nk, nr, -1), residual=res.reshape(nk, nr),
+                iterations=its.reshape(nk, nr), anchors=np.array(sorted(lus)),
+                factor_time=T["factor"], solve_time=T["solve"], projection_time=T["proj"],
+                basis_size=basis.m,
+                stats=dict(rounds=rounds, fallback_factorisations=direct_extra,
+                           anchor_wavenumbers=ks[anchors].tolist()))
