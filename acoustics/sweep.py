@@ -29,21 +29,24 @@ Two solvers (``method``):
   factorising at its frequency, so the answer is always certified.
 
 ``"auto"`` takes ``"recycled"`` for at most two right-hand sides per frequency
-and ``"direct"`` otherwise: with seven incidence angles a block solve with the
-LU costs a sixth of a factorisation and the shared subspace grows by seven
-vectors a round, so the projection no longer pays
-(``benchmarks/results/acoustics.md``).
+and at least eight frequencies, ``"direct"`` otherwise: with seven incidence
+angles a block solve with the LU costs a sixth of a factorisation and the
+shared subspace grows by seven vectors a round, so the projection no longer
+pays (``benchmarks/results/acoustics.md``).
 """
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy import sparse
+from scipy.linalg.blas import zgemm
 from scipy.sparse.linalg import splu
 
 from origami_core.cases import check_range
@@ -67,8 +70,8 @@ class SweepResult:
     was solved with its own factorisation); ``anchors``: indices of the
     factorised wavenumbers.  Times [s]: ``rhs_time`` (sampling the
     backgrounds, building the loads), ``factor_time``, ``solve_time`` (LU
-    triangular solves), ``projection_time`` (Galerkin systems, basis growth,
-    residuals).
+    triangular solves; both summed over the threads when ``workers`` > 1),
+    ``projection_time`` (Galerkin systems, basis growth, residuals).
     """
 
     ks: NDArray[np.float64]
@@ -186,18 +189,19 @@ def anchor_indices(ks: NDArray[np.float64], n_anchors: int) -> NDArray[np.int64]
 
 
 class _Basis:
-    """Orthonormal basis ``V`` (n, m) with the Galerkin matrices ``V^H C_p V`` and ``V^H B``."""
+    """Orthonormal basis ``V`` (n, m) with ``C_p V``, ``observe V`` and the Galerkin data
+    ``V^H C_p V``, ``V^H B``: a system's residual is then two dense products, no sparse one."""
 
-    def __init__(self, terms: dict[int, sparse.csr_matrix], B: CArray, capacity: int,
-                 max_size: int, reorthogonalise: bool = True):
+    def __init__(self, terms: dict[int, sparse.csr_matrix], B: CArray, observe,
+                 capacity: int, max_size: int, reorthogonalise: bool = True):
         n = B.shape[0]
         self.max_size = max_size
         self.reorth = reorthogonalise
         self.terms = terms
-        # Q^H C V = (C^T conj(Q))^T V: complex-symmetric terms (C^T = C) need no transpose
-        self.transposes = {p: None if _is_symmetric(c) else c.T.tocsr()
-                           for p, c in terms.items()}
+        self.observe = observe
         self.V = np.zeros((n, capacity), complex, order="F")
+        self.CV = {p: np.zeros((n, capacity), complex, order="F") for p in terms}
+        self.PV = np.zeros((observe.shape[0], capacity), complex)
         self.R = {p: np.zeros((capacity, capacity), complex) for p in terms}
         self.VhB = np.zeros((capacity, B.shape[1]), complex)
         self.B = B
@@ -207,54 +211,50 @@ class _Basis:
         m = self.m
         return sum((k ** p) * r[:m, :m] for p, r in self.R.items())
 
+    def residual(self, cols: NDArray[np.int64], Y: CArray, k: NDArray[np.float64]) -> CArray:
+        """``B[:, cols] - A(k_c) V y_c`` for each column c (``k``: the column's wavenumber)."""
+        m = self.m
+        R = self.B[:, cols].copy()
+        for p, cv in self.CV.items():
+            R -= cv[:, :m] @ (Y * k ** p)
+        return R
+
     def _project_out(self, Z: CArray) -> CArray:
         V = self.V[:, :self.m]
-        return Z - V @ (Z.conj().T @ V).conj().T
+        return Z - V @ _hdot(V, Z)
 
     def add(self, Z: CArray, drop: float = 1e-10) -> int:
         """Orthonormalise the columns of ``Z`` against the basis (block classical Gram-Schmidt,
         again where a column lost more than 90 % of its norm) and append the independent part;
         returns how many columns were added."""
         m = self.m
-        Z = Z / np.maximum(np.linalg.norm(Z, axis=0), 1e-300)
+        Z = np.asfortranarray(Z / np.maximum(np.linalg.norm(Z, axis=0), 1e-300))
         if m:
             Z = self._project_out(Z)
             low = np.linalg.norm(Z, axis=0) < 0.1  # > 1 digit cancelled
             if self.reorth and low.any():
                 Z[:, low] = self._project_out(Z[:, low])
-        lam, W = np.linalg.eigh(Z.conj().T @ Z)
+        lam, W = np.linalg.eigh(_hdot(Z, Z))
         keep = lam > drop**2
         if not keep.any():
             return 0
         Q = Z @ (W[:, keep] / np.sqrt(lam[keep]))
-        Q = Q @ np.linalg.inv(np.linalg.cholesky(Q.conj().T @ Q).conj().T)  # CholQR pass
+        Q = np.asfortranarray(Q @ np.linalg.inv(np.linalg.cholesky(_hdot(Q, Q)).conj().T))
         p = Q.shape[1]
         if m + p > self.max_size:
             raise _BasisFull
         if m + p > self.V.shape[1]:
             self._grow(max(m + p, 2 * self.V.shape[1]))
-        nt = len(self.terms)
-        # per term: conj(C Q) (-> V^H C Q) and C^T conj(Q) (-> Q^H C V), one pass over V
-        X = np.empty((self.V.shape[0], 2 * nt * p), complex)
-        Qc = Q.conj()
-        for i, (pw, c) in enumerate(self.terms.items()):
-            ct = self.transposes[pw]
-            if ct is None:
-                Y = c @ np.hstack([Q, Qc])
-                np.conjugate(Y[:, :p], out=X[:, 2 * i * p:(2 * i + 1) * p])
-                X[:, (2 * i + 1) * p:(2 * i + 2) * p] = Y[:, p:]
-            else:
-                np.conjugate(c @ Q, out=X[:, 2 * i * p:(2 * i + 1) * p])
-                X[:, (2 * i + 1) * p:(2 * i + 2) * p] = ct @ Qc
-        if m:
-            H = X.T @ self.V[:, :m]  # (2 nt p, m)
-        for i, r in enumerate(self.R.values()):
-            cq = X[:, 2 * i * p:(2 * i + 1) * p]  # conj(C Q)
+        V = self.V[:, :m]
+        for pw, r in self.R.items():
+            cq, cv = self.terms[pw] @ Q, self.CV[pw]
             if m:
-                r[:m, m:m + p] = H[2 * i * p:(2 * i + 1) * p].conj().T
-                r[m:m + p, :m] = H[(2 * i + 1) * p:(2 * i + 2) * p]
-            r[m:m + p, m:m + p] = (cq.T @ Q).conj().T  # Q^H C Q
-        self.VhB[m:m + p] = Qc.T @ self.B
+                r[:m, m:m + p] = _hdot(V, cq)  # V^H C Q
+                r[m:m + p, :m] = _hdot(Q, cv[:, :m])  # Q^H C V
+            r[m:m + p, m:m + p] = _hdot(Q, cq)
+            cv[:, m:m + p] = cq
+        self.VhB[m:m + p] = _hdot(Q, self.B)
+        self.PV[:, m:m + p] = self.observe @ Q
         self.V[:, m:m + p] = Q
         self.m = m + p
         return p
@@ -262,9 +262,15 @@ class _Basis:
     def _grow(self, cap: int) -> None:
         cap = min(cap, self.max_size)
         m = self.m
-        V = np.zeros((self.V.shape[0], cap), complex, order="F")
-        V[:, :m] = self.V[:, :m]
-        self.V = V
+        for name in ("V", "PV"):
+            old = getattr(self, name)
+            new = np.zeros((old.shape[0], cap), complex, order="F")
+            new[:, :m] = old[:, :m]
+            setattr(self, name, new)
+        for p, cv in self.CV.items():
+            new = np.zeros((cv.shape[0], cap), complex, order="F")
+            new[:, :m] = cv[:, :m]
+            self.CV[p] = new
         for p, r in self.R.items():
             r2 = np.zeros((cap, cap), complex)
             r2[:m, :m] = r[:m, :m]
@@ -278,9 +284,15 @@ class _BasisFull(Exception):
     pass
 
 
-def _is_symmetric(c: sparse.csr_matrix) -> bool:
-    d = abs(c - c.T)
-    return d.nnz == 0 or d.max() <= 1e-13 * abs(c).max()
+def _hdot(a: CArray, b: CArray) -> CArray:
+    """``a^H b`` by one BLAS call, without conjugated or transposed copies of ``a`` or ``b``."""
+    if not a.flags.f_contiguous:
+        a = np.asfortranarray(a)
+    if b.flags.f_contiguous:
+        return zgemm(1.0, a, b, trans_a=2)
+    if b.flags.c_contiguous:
+        return zgemm(1.0, a, b.T, trans_a=2, trans_b=1)
+    return zgemm(1.0, a, np.asfortranarray(b), trans_a=2)
 
 
 def _fields_of(backgrounds, ks) -> list[list[Field]] | list[Field]:
@@ -301,8 +313,9 @@ def _loads(system: HelmholtzSystem, ks: NDArray[np.float64], backgrounds) -> CAr
 
 def sweep(system: HelmholtzSystem, ks: Sequence[float],
           backgrounds: Sequence[Field] | Callable[[float], list], observe, *,
-          method: str = "auto", rtol: float = 1e-8, n_anchors: int | None = None,
-          max_rounds: int = 30, max_basis: int = 1500) -> SweepResult:
+          method: str = "auto", rtol: float = 1e-6, n_anchors: int | None = None,
+          max_rounds: int = 40, stall_rounds: int = 10, max_basis: int = 600,
+          workers: int = 1) -> SweepResult:
     """Solve at every wavenumber of ``ks`` [rad/m] for each background field.
 
     ``backgrounds``: the fields (one right-hand side each, the same at every
@@ -311,8 +324,14 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
     :func:`acoustics.sampling.probe_matrix` on the observation region): no
     other field is formed.  ``method``: ``"auto"``, ``"direct"`` or
     ``"recycled"`` (module docstring); ``rtol``: relative residual every
-    recycled solve must reach; ``n_anchors``: factorised wavenumbers of the
-    recycled method (default ``ceil(n_k / 5)``).
+    recycled solve must reach; ``n_anchors``: initial factorised wavenumbers of
+    the recycled method (default ``ceil(n_k / 5)``); after ``stall_rounds``
+    rounds without every system converged, the worst remaining wavenumber is
+    factorised too (promoted to an anchor); after ``max_rounds`` rounds, or
+    when the basis would exceed ``max_basis`` vectors, every remaining
+    wavenumber is.  ``workers`` > 1 runs the direct method's factorisations and
+    the anchors' triangular solves in that many threads (SuperLU releases the
+    GIL; BLAS stays single-threaded).
     """
     t0 = time.perf_counter()
     ks = np.asarray(ks, float)
@@ -324,23 +343,27 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
         raise ValueError(f"method = {method!r} is not one of {', '.join(METHODS)}")
     check_range("rtol", rtol, 0.0, 1e-2, lo_open=True)
     check_range("max_rounds", max_rounds, 1)
+    check_range("stall_rounds", stall_rounds, 1)
+    check_range("workers", workers, 1)
     n_rhs = len(backgrounds(ks[0])) if callable(backgrounds) else len(backgrounds)
     if n_rhs == 0:
         raise ValueError("backgrounds is empty: nothing to solve")
     if method == "auto":
-        method = "recycled" if (n_rhs <= 2 and ks.size >= 4) else "direct"
+        method = "recycled" if (n_rhs <= 2 and ks.size >= 8) else "direct"
     if n_anchors is None:
         n_anchors = max(1, int(np.ceil(ks.size / 5)))
     check_range("n_anchors", n_anchors, 1, ks.size)
 
-    t = time.perf_counter()
-    with single_threaded_blas():
-        B = _loads(system, ks, backgrounds)  # (n_k, ndof, n_rhs)
-    rhs_time = time.perf_counter() - t
-    family = MatrixFamily(system.matrix_terms(), system.opts)
     run = _direct if method == "direct" else _recycled
-    out = run(family, ks, B, observe, rtol=rtol, n_anchors=n_anchors, max_rounds=max_rounds,
-              max_basis=max_basis)
+    with single_threaded_blas(), ThreadPoolExecutor(workers) as pool:
+        t = time.perf_counter()
+        B = _loads(system, ks, backgrounds)  # (n_k, ndof, n_rhs)
+        rhs_time = time.perf_counter() - t
+        family = MatrixFamily(system.matrix_terms(), system.opts)
+        pmap = (lambda f, xs: list(pool.map(f, xs))) if workers > 1 else \
+            (lambda f, xs: [f(x) for x in xs])
+        out = run(family, ks, B, observe, pmap, rtol=rtol, n_anchors=n_anchors,
+                  max_rounds=max_rounds, max_basis=max_basis, stall_rounds=stall_rounds)
     values, res = out["values"], out["residual"]
     if not (np.all(np.isfinite(res)) and np.all(np.isfinite(values))):
         raise FloatingPointError("non-finite values in the frequency sweep")
@@ -355,28 +378,27 @@ def _rel_residual(A, u: CArray, b: CArray) -> NDArray[np.float64]:
     return np.linalg.norm(b - A @ u, axis=0) / np.where(bn > 0, bn, 1.0)
 
 
-def _direct(family: MatrixFamily, ks, B, observe, **_) -> dict:
+def _direct(family: MatrixFamily, ks, B, observe, pmap, **_) -> dict:
     """One factorisation per wavenumber, every right-hand side with it."""
     nk, _, nr = B.shape
-    vals = np.empty((nk, nr, observe.shape[0]), complex)
-    res = np.empty((nk, nr))
-    t_fac = t_sol = 0.0
-    for i, k in enumerate(ks):
+
+    def one(i):  # the factor is made and freed in the same thread (scipy issue #15921)
         t = time.perf_counter()
-        lu = family.factorise(k)
-        t_fac += time.perf_counter() - t
-        t = time.perf_counter()
-        with single_threaded_blas():
-            u = lu.solve(B[i])
-        t_sol += time.perf_counter() - t
-        res[i] = _rel_residual(family.matrix(k), u, B[i])
-        vals[i] = np.asarray(observe @ u).T
-    return dict(values=vals, residual=res, iterations=np.zeros((nk, nr), np.int64),
-                anchors=np.arange(nk), factor_time=t_fac, solve_time=t_sol)
+        lu = family.factorise(ks[i])
+        t1 = time.perf_counter()
+        u = lu.solve(B[i])
+        t2 = time.perf_counter()
+        return (np.asarray(observe @ u).T, _rel_residual(family.matrix(ks[i]), u, B[i]),
+                t1 - t, t2 - t1)
+
+    out = [one(0)] + pmap(one, range(1, nk))  # the first factorisation fixes the ordering
+    return dict(values=np.array([o[0] for o in out]), residual=np.array([o[1] for o in out]),
+                iterations=np.zeros((nk, nr), np.int64), anchors=np.arange(nk),
+                factor_time=sum(o[2] for o in out), solve_time=sum(o[3] for o in out))
 
 
-def _recycled(family: MatrixFamily, ks, B, observe, *, rtol, n_anchors, max_rounds,
-              max_basis) -> dict:
+def _recycled(family: MatrixFamily, ks, B, observe, pmap, *, rtol, n_anchors, max_rounds,
+              max_basis, stall_rounds) -> dict:
     """Anchor factorisations + a Galerkin subspace shared by every (wavenumber, rhs) system."""
     nk, n, nr = B.shape
     nsys = nk * nr
@@ -391,18 +413,28 @@ def _recycled(family: MatrixFamily, ks, B, observe, *, rtol, n_anchors, max_roun
     anchors = [int(a) for a in anchor_indices(ks, n_anchors)]
     lus = {}
 
+    lock = threading.Lock()
+
     def factor(i):
         t = time.perf_counter()
-        lus[i] = family.factorise(ks[i])
-        T["factor"] += time.perf_counter() - t
+        lu = family.factorise(ks[i])
+        with lock:
+            lus[i] = lu
+            T["factor"] += time.perf_counter() - t
 
     def lu_solve(i, R):
         t = time.perf_counter()
-        with single_threaded_blas():
-            z = lus[i].solve(R)
-        T["solve"] += time.perf_counter() - t
+        z = lus[i].solve(R)
+        with lock:
+            T["solve"] += time.perf_counter() - t
         return z
 
+    def lu_solves(groups):
+        """``[(anchor, R), ...]`` -> preconditioned blocks, the anchors in parallel."""
+        return pmap(lambda g: lu_solve(*g), groups)
+
+    # factorised in this thread: a SuperLU factor made in a worker thread and freed in
+    # another is never released (scipy issue #15921; measured +45 MB per factor)
     for a in anchors:
         factor(a)
     k2 = ks**2
@@ -410,72 +442,89 @@ def _recycled(family: MatrixFamily, ks, B, observe, *, rtol, n_anchors, max_roun
     def nearest(c):
         return anchors[int(np.argmin(np.abs(k2[c] - k2[anchors])))]
 
-    basis = _Basis(family.terms, Bf, capacity=min(max_basis, n, max(64, 4 * nsys)),
+    basis = _Basis(family.terms, Bf, observe, capacity=min(max_basis, n, max(128, 4 * nsys)),
                    max_size=min(max_basis, n))
     # the anchors' own solutions seed the basis (there the Galerkin solution is exact)
-    seed = np.hstack([lu_solve(a, Bf[:, kof == a]) for a in anchors])
+    seed = np.hstack(lu_solves([(a, Bf[:, kof == a]) for a in anchors]))
     t = time.perf_counter()
-    with single_threaded_blas():
-        basis.add(seed)
+    basis.add(seed)
     T["proj"] += time.perf_counter() - t
     done = np.zeros(nsys, bool)
-    rounds = 0
-    direct_extra = []
+    rounds = since = 0
+    direct_extra, promoted = [], []
+
+    def solve_at(i):
+        """Systems of wavenumber i with its own factorisation (certified residual)."""
+        cols = np.flatnonzero((kof == i) & ~done)
+        u = lu_solve(i, Bf[:, cols])
+        res[cols] = _rel_residual(family.matrix(ks[i]), u, Bf[:, cols])
+        vals[cols] = np.asarray(observe @ u).T
+        its[cols] = 0
+        done[cols] = True
+        return u
+
     while True:
         t = time.perf_counter()
         act = np.flatnonzero(~done)
         m = basis.m
-        with single_threaded_blas():
-            Y = np.empty((m, act.size), complex)
-            for i in np.unique(kof[act]):
-                sel = kof[act] == i
-                G = basis.reduced(ks[i])
-                try:
-                    Y[:, sel] = np.linalg.solve(G, basis.VhB[:m, act[sel]])
-                except np.linalg.LinAlgError:
-                    Y[:, sel] = np.linalg.lstsq(G, basis.VhB[:m, act[sel]], rcond=None)[0]
-            X = basis.V[:, :m] @ Y
-        R = Bf[:, act] - sum((c @ X) * (ks[kof[act]] ** p) for p, c in family.terms.items())
+        Y = np.empty((m, act.size), complex)
+        for i in np.unique(kof[act]):
+            sel = kof[act] == i
+            G = basis.reduced(ks[i])
+            try:
+                Y[:, sel] = np.linalg.solve(G, basis.VhB[:m, act[sel]])
+            except np.linalg.LinAlgError:
+                Y[:, sel] = np.linalg.lstsq(G, basis.VhB[:m, act[sel]], rcond=None)[0]
+        R = basis.residual(act, Y, ks[kof[act]])
         rel = np.linalg.norm(R, axis=0) / bn[act]
         ok = rel <= rtol
         res[act] = rel
-        vals[act[ok]] = np.asarray(observe @ X[:, ok]).T
+        vals[act[ok]] = (basis.PV[:, :m] @ Y[:, ok]).T
         done[act[ok]] = True
         T["proj"] += time.perf_counter() - t
         if done.all():
             break
         bad = act[~ok]
         rounds += 1
-        grow = rounds <= max_rounds and basis.m + bad.size <= basis.max_size
-        if grow:
-            near = np.array([nearest(c) for c in kof[bad]])
-            Z = np.empty((n, bad.size), complex)
-            for a in np.unique(near):
-                sel = near == a
-                Z[:, sel] = lu_solve(a, R[:, ~ok][:, sel])
-            its[bad] += 1
-            t = time.perf_counter()
-            try:
-                with single_threaded_blas():
-                    grow = basis.add(Z) > 0
-            except _BasisFull:
-                grow = False
-            T["proj"] += time.perf_counter() - t
-        if not grow:  # stalled or out of budget: factorise where systems remain
-            for i in np.unique(kof[bad]):
+        since += 1
+        if rounds > max_rounds or basis.m + bad.size > basis.max_size:
+            for i in np.unique(kof[bad]):  # out of budget: factorise where systems remain
                 if i not in lus:
                     factor(i)
                     direct_extra.append(int(i))
-                cols = np.flatnonzero((kof == i) & ~done)
-                u = lu_solve(i, Bf[:, cols])
-                res[cols] = _rel_residual(family.matrix(ks[i]), u, Bf[:, cols])
-                vals[cols] = np.asarray(observe @ u).T
-                its[cols] = 0
-                done[cols] = True
+                solve_at(i)
             break
+        if since > stall_rounds:
+            # slow convergence: promote the worst remaining wavenumber to an anchor; its
+            # solutions join the basis and its LU preconditions its neighbours from now on
+            i = int(kof[bad][np.argmax(rel[~ok])])
+            factor(i)
+            promoted.append(i)
+            anchors.append(i)
+            u = solve_at(i)
+            t = time.perf_counter()
+            basis.add(u)
+            T["proj"] += time.perf_counter() - t
+            since = 0
+            continue
+        near = np.array([nearest(c) for c in kof[bad]])
+        Rb = R[:, ~ok]
+        groups = [(a, Rb[:, near == a]) for a in np.unique(near)]
+        Z = np.empty((n, bad.size), complex)
+        for (a, _), z in zip(groups, lu_solves(groups), strict=True):
+            Z[:, near == a] = z
+        its[bad] += 1
+        t = time.perf_counter()
+        try:
+            added = basis.add(Z)
+        except _BasisFull:
+            added = 0
+        T["proj"] += time.perf_counter() - t
+        if not added:  # nothing new in the preconditioned residuals: promote next round
+            since = stall_rounds + 1
     return dict(values=vals.reshape(nk, nr, -1), residual=res.reshape(nk, nr),
                 iterations=its.reshape(nk, nr), anchors=np.array(sorted(lus)),
                 factor_time=T["factor"], solve_time=T["solve"], projection_time=T["proj"],
                 basis_size=basis.m,
                 stats=dict(rounds=rounds, fallback_factorisations=direct_extra,
-                           anchor_wavenumbers=ks[anchors].tolist()))
+                           promoted_anchors=promoted, anchor_wavenumbers=ks[anchors].tolist()))

@@ -1,5 +1,5 @@
 """Acoustics benchmarks: error against wall time for the Helmholtz FEM, solver settings,
-scene timings and the frequency sweep.
+scene timings and the frequency sweep (against one full solve and independent direct solves).
 
     python benchmarks/bench_acoustics.py            # full tables (a few minutes)
     python benchmarks/bench_acoustics.py --smoke    # seconds: two mesh sizes, small matrices
@@ -101,11 +101,9 @@ def solver_table(smoke=False):
 def scene_table(smoke=False):
     from acoustics.cloak import SceneLayout, cloak_scene, derive_design, object_scene
     from acoustics.constants import wavenumber
-    from acoustics.fields import GaussianBeam, WithImage
     from acoustics.metrics import cloak_metric, observation_points
     from acoustics.sampling import probe_matrix
     from acoustics.solve import HelmholtzSystem, SolverOptions, mesh_for
-    from acoustics.sweep import sweep
 
     f = 300.0
     k = wavenumber(f)
@@ -132,31 +130,108 @@ def scene_table(smoke=False):
         s = cloak_metric(P @ sol.u[:, 0], scene.background(x, y, k) - scene.incident(x, y, k))
         print(f"| {name} | {system.ndof} | {t1 - t0:.2f} | {t2 - t1:.2f} | {t3 - t2:.2f} | "
               f"{t3 - t0:.2f} | {s:.4f} | {sol.stats['lu_memory_bytes'] / 1e6:.0f} |")
-    # frequency sweep: 21 frequencies, one incidence angle, one assembly
-    nf = 5 if smoke else 21
-    print(f"\n## Frequency sweep, impedance cloak, {nf} frequencies 200..400 Hz, 45 deg")
-    fs = np.linspace(200, 400, nf)
-    scene = cloak_scene(design, lay, "impedance")
-    o = SolverOptions(ppw=10, h_plate=0.025)
-    for n_angles in (1, 7):
-        angles = np.deg2rad(np.linspace(30, 60, n_angles)) if n_angles > 1 else [np.pi / 4]
+    _ = object_scene
+
+
+def _best(fn, n):
+    """Smallest wall time of ``n`` calls (the machine is shared) and the last result."""
+    best, out = np.inf, None
+    for _ in range(n):
         t0 = time.perf_counter()
-        sm = mesh_for(scene, 400.0, o)
-        system = HelmholtzSystem(sm, o, wavenumber(200.0))
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def sweep_table(smoke=False):
+    """The 21-frequency sweep of the impedance cloak against one full single-frequency solve.
+
+    "one solve": mesh (for 400 Hz, the sweep's mesh), assembly, observation
+    matrix, load, factorisation, solve and the metric s at 300 Hz, 45 deg.
+    "sweep": the same set-up once, then all frequencies (and angles) and their s.
+    Both best of N.  The sweep's s is compared with independent solves
+    (``HelmholtzSystem.solve``: own factorisation and load at every frequency).
+    """
+    from acoustics.cloak import SceneLayout, cloak_scene, derive_design
+    from acoustics.constants import wavenumber
+    from acoustics.fields import GaussianBeam, WithImage, sample_fields
+    from acoustics.metrics import cloak_metric, observation_points
+    from acoustics.sampling import probe_matrix
+    from acoustics.solve import HelmholtzSystem, SolverOptions, mesh_for
+    from acoustics.sweep import sweep
+
+    n_rep = 1 if smoke else 3
+    nf = 5 if smoke else 21
+    fs = np.linspace(200.0, 400.0, nf)
+    ks = wavenumber(fs)
+    design = derive_design()
+    scene = cloak_scene(design, SceneLayout(), "impedance")
+    o = SolverOptions(ppw=10, h_plate=0.025)
+    k0 = wavenumber(300.0)
+
+    def setup():
+        system = HelmholtzSystem(mesh_for(scene, 400.0, o), o, wavenumber(200.0))
         x, y = observation_points(scene.observation, 0.05)
         P, _ = probe_matrix(system, x, y)
-        setup = time.perf_counter() - t0
-        r = sweep(system, wavenumber(fs), lambda k, a=angles: [WithImage(GaussianBeam(t, 1.5))
-                                                               for t in a], P)
-        t0 = time.perf_counter()
-        sm1 = mesh_for(scene, 300.0, o)
-        HelmholtzSystem(sm1, o, k).solve(k)
-        one = time.perf_counter() - t0
-        print(f"angles {n_angles}: setup {setup:.2f} s (DOF {system.ndof}), sweep {r.wall_time:.2f}"
-              f" s (rhs {r.rhs_time:.2f}, factor+solve {r.factor_time:.2f}), one 300 Hz solve "
-              f"{one:.2f} s: sweep / one solve = {(setup + r.wall_time) / one:.1f}; max residual "
-              f"{r.residual.max():.1e}")
-    _ = object_scene
+        return system, x, y, P
+
+    def one_solve(bgs):
+        system, x, y, P = setup()
+        sol = system.solve(k0, bgs)
+        return [cloak_metric(P @ sol.u[:, j], bg(x, y, k0) - bg.field(x, y, k0))
+                for j, bg in enumerate(bgs)]
+
+    def metric(values, x, y, bgs):
+        refl = sample_fields(x, -y, ks, [bg.field for bg in bgs])[0]
+        return np.array([[cloak_metric(values[i, j], refl[i, :, j]) for j in range(len(bgs))]
+                         for i in range(nf)])
+
+    t_setup, (system, x, y, P) = _best(setup, n_rep)
+    beam45 = [WithImage(GaussianBeam(np.pi / 4, 1.5))]
+    t_one, _ = _best(lambda: one_solve(beam45), n_rep)
+    print(f"\n## Frequency sweep, impedance cloak, {nf} frequencies 200..400 Hz (mesh for 400 Hz, "
+          f"{system.ndof} DOF)")
+    print(f"set-up (mesh + assembly + observation matrix) {t_setup:.2f} s; one full 300 Hz "
+          f"solve, 45 deg, same mesh: {t_one:.2f} s (best of {n_rep})")
+    print("\n| angles | method | one solve, same angles [s] | sweep [s] | sweep / one solve "
+          "(1 angle) | sweep / one solve (same angles) | factorisations | iterations "
+          "(total, max) | basis | max residual | max rel. diff. of s vs direct solves | "
+          "max rel. field diff. |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    per_freq = {}
+    for n_ang in ((1, 7) if smoke else (1, 2, 3, 7)):
+        angles = np.deg2rad(np.linspace(30, 60, n_ang)) if n_ang > 1 else [np.pi / 4]
+        bgs = [WithImage(GaussianBeam(a, 1.5)) for a in angles]
+        t_one_n = t_one if n_ang == 1 else _best(lambda b=bgs: one_solve(b), n_rep)[0]
+        # independent reference: a full factorisation and load per frequency
+        ref = np.array([P @ system.solve(k, bgs).u for k in ks]).transpose(0, 2, 1)
+        s_ref = metric(ref, x, y, bgs)
+        methods = ("recycled", "direct") if n_ang <= 3 else ("direct", "recycled")
+        for method in methods:
+            if smoke and n_ang > 1 and method == "recycled":
+                continue
+            t_sw, (r, s_sw) = _best(lambda b=bgs, m=method: (
+                (rr := sweep(system, ks, b, P, method=m, rtol=1e-6)),
+                metric(rr.values, x, y, b)), n_rep)
+            total = t_setup + t_sw
+            ds = np.abs(s_sw / s_ref - 1).max()
+            df = (np.linalg.norm(r.values - ref, axis=2) / np.linalg.norm(ref, axis=2)).max()
+            print(f"| {n_ang} | {method} | {t_one_n:.2f} | {total:.2f} | {total / t_one:.2f} | "
+                  f"{total / t_one_n:.2f} | {r.n_factorisations} | {r.iterations.sum()}, "
+                  f"{r.iterations.max()} | {r.basis_size} | {r.residual.max():.1e} | {ds:.1e} | "
+                  f"{df:.1e} |")
+            if method == "recycled":
+                per_freq[n_ang] = r
+    for n_ang, r in per_freq.items():
+        print(f"\nrecycled, {n_ang} angle(s): anchors at {np.round(fs[r.anchors]).tolist()} Hz; "
+              f"rhs {r.rhs_time:.2f} s, factorisations {r.factor_time:.2f} s, LU solves "
+              f"{r.solve_time:.2f} s, projection {r.projection_time:.2f} s")
+        print("| f [Hz] | " + " | ".join(f"{f:.0f}" for f in fs) + " |")
+        print("|---" * (nf + 1) + "|")
+        print("| iterations (max over angles) | "
+              + " | ".join(str(int(i)) for i in r.iterations.max(axis=1)) + " |")
+        print("| relative residual (max) | "
+              + " | ".join(f"{v:.0e}" for v in r.residual.max(axis=1)) + " |")
 
 
 def kwave_table(smoke=False):
@@ -188,7 +263,7 @@ def kwave_table(smoke=False):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true", help="seconds-long subset")
-    ap.add_argument("--only", choices=("cylinder", "solver", "scenes", "kwave"),
+    ap.add_argument("--only", choices=("cylinder", "solver", "scenes", "sweep", "kwave"),
                     help="run one table (the k-Wave one needs the 'kwave' extra)")
     args = ap.parse_args()
     ppws = [8, 10] if args.smoke else [5, 8, 10, 14, 20, 28]
@@ -198,6 +273,8 @@ def main() -> None:
         solver_table(args.smoke)
     if args.only in (None, "scenes"):
         scene_table(args.smoke)
+    if args.only in (None, "sweep"):
+        sweep_table(args.smoke)
     if args.only in (None, "kwave"):
         kwave_table(args.smoke)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
