@@ -335,6 +335,7 @@ class BandwidthParams(_Geometry):
                               choices=SWEEP_METHODS)
     sweep_rtol: float = param(1e-6, "relative residual of the recycled sweep solves", lo=0,
                               hi=1e-2, lo_open=True)
+    sweep_workers: int = param(2, "threads for the sweep's factorisations (2-core target)", lo=1)
 
     def __post_init__(self) -> None:
         if self.f_max <= self.f_min:
@@ -391,7 +392,8 @@ class CloakBandwidth:
             if not valid.all():
                 raise ValueError("observation region leaves the fluid domain")
             setup = time.perf_counter() - t
-            r = sweep(system, ks, backgrounds, P, method=p.sweep_method, rtol=p.sweep_rtol)
+            r = sweep(system, ks, backgrounds, P, method=p.sweep_method, rtol=p.sweep_rtol,
+                      workers=p.sweep_workers)
             t = time.perf_counter()
             # p_ground - p_incident: the incident beams' images, every frequency at once
             g = backgrounds[0].ground
@@ -445,7 +447,7 @@ class CloakBandwidth:
             works_fraction=float(np.mean(ratio <= p.works_ratio)),
             ratio_mean=float(ratio.mean()), ratio_min=float(ratio.min()),
             ratio_max=float(ratio.max()),
-            sweep_method=sc["method"], sweep_rtol=p.sweep_rtol,
+            sweep_method=sc["method"], sweep_rtol=p.sweep_rtol, sweep_workers=p.sweep_workers,
             sweep_cloak_s=sweep_cloak, one_solve_cloak_s=one_s,
             sweep_over_one_solve=sweep_cloak / one_s,
             n_factorisations_cloak=sc["n_factorisations"],

@@ -193,11 +193,11 @@ def sweep_table(smoke=False):
           f"{system.ndof} DOF)")
     print(f"set-up (mesh + assembly + observation matrix) {t_setup:.2f} s; one full 300 Hz "
           f"solve, 45 deg, same mesh: {t_one:.2f} s (best of {n_rep})")
-    print("\n| angles | method | one solve, same angles [s] | sweep [s] | sweep / one solve "
-          "(1 angle) | sweep / one solve (same angles) | factorisations | iterations "
+    print("\n| angles | method | workers | one solve, same angles [s] | sweep [s] | sweep / one "
+          "solve (1 angle) | sweep / one solve (same angles) | factorisations | iterations "
           "(total, max) | basis | max residual | max rel. diff. of s vs direct solves | "
           "max rel. field diff. |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     per_freq = {}
     for n_ang in ((1, 7) if smoke else (1, 2, 3, 7)):
         angles = np.deg2rad(np.linspace(30, 60, n_ang)) if n_ang > 1 else [np.pi / 4]
@@ -206,21 +206,23 @@ def sweep_table(smoke=False):
         # independent reference: a full factorisation and load per frequency
         ref = np.array([P @ system.solve(k, bgs).u for k in ks]).transpose(0, 2, 1)
         s_ref = metric(ref, x, y, bgs)
-        methods = ("recycled", "direct") if n_ang <= 3 else ("direct", "recycled")
-        for method in methods:
-            if smoke and n_ang > 1 and method == "recycled":
-                continue
-            t_sw, (r, s_sw) = _best(lambda b=bgs, m=method: (
-                (rr := sweep(system, ks, b, P, method=m, rtol=1e-6)),
+        auto = "recycled" if n_ang <= 2 else "direct"
+        runs = [("recycled", 1), ("direct", 1), (auto, 2)]
+        if smoke and n_ang > 1:
+            runs = [("direct", 1)]
+        for method, workers in runs:
+            t_sw, (r, s_sw) = _best(lambda b=bgs, m=method, w=workers: (
+                (rr := sweep(system, ks, b, P, method=m, rtol=1e-6, workers=w)),
                 metric(rr.values, x, y, b)), n_rep)
             total = t_setup + t_sw
             ds = np.abs(s_sw / s_ref - 1).max()
             df = (np.linalg.norm(r.values - ref, axis=2) / np.linalg.norm(ref, axis=2)).max()
-            print(f"| {n_ang} | {method} | {t_one_n:.2f} | {total:.2f} | {total / t_one:.2f} | "
+            print(f"| {n_ang} | {method} | {workers} | {t_one_n:.2f} | {total:.2f} | "
+                  f"{total / t_one:.2f} | "
                   f"{total / t_one_n:.2f} | {r.n_factorisations} | {r.iterations.sum()}, "
                   f"{r.iterations.max()} | {r.basis_size} | {r.residual.max():.1e} | {ds:.1e} | "
                   f"{df:.1e} |")
-            if method == "recycled":
+            if method == "recycled" and workers == 1:
                 per_freq[n_ang] = r
     for n_ang, r in per_freq.items():
         print(f"\nrecycled, {n_ang} angle(s): anchors at {np.round(fs[r.anchors]).tolist()} Hz; "

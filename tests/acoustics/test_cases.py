@@ -56,8 +56,11 @@ def test_cloak_bandwidth(tmp_path, cloak):
     assert 300.0 in s["frequencies_hz"] and 45.0 in s["incidence_deg"]
     # same scene and frequency as acoustic_cloak, on the sweep's 400 Hz mesh
     assert s["ratio_at_f0"] == pytest.approx(cloak[1]["ratio_cloak_object"], rel=0.03)
-    assert s["residual_max"] < 1e-10
+    # every sweep solve is certified: direct (~1e-13) or recycled (<= sweep_rtol)
+    assert s["residual_max"] <= s["sweep_rtol"]
     assert np.isfinite(ds.s_cloak.values).all()
+    # the one full solve at f0 on the sweep's mesh reproduces the sweep's s there
+    assert s["s_cloak_one_solve"] == pytest.approx(s["s_cloak_at_f0"], rel=1e-5)
 
 
 def test_cloak_deployment(tmp_path):

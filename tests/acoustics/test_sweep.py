@@ -105,6 +105,15 @@ def test_callable_backgrounds_and_auto(setup):
     assert sweep(st["system"], st["ks"], st["bgs"][:1], st["P"]).method == "recycled"
 
 
+def test_worker_threads_give_the_same_answer(setup):
+    st = setup
+    for method in ("direct", "recycled"):
+        r1 = sweep(st["system"], st["ks"], st["bgs"], st["P"], method=method)
+        r2 = sweep(st["system"], st["ks"], st["bgs"], st["P"], method=method, workers=2)
+        np.testing.assert_allclose(r2.values, r1.values, rtol=0,
+                                   atol=1e-12 * np.abs(r1.values).max())
+
+
 def test_sweep_bad_input(setup):
     st = setup
     with pytest.raises(ValueError, match="method"):
@@ -117,6 +126,8 @@ def test_sweep_bad_input(setup):
         sweep(st["system"], st["ks"], [], st["P"])
     with pytest.raises(ValueError, match="n_anchors"):
         sweep(st["system"], st["ks"], st["bgs"], st["P"], n_anchors=99)
+    with pytest.raises(ValueError, match="workers"):
+        sweep(st["system"], st["ks"], st["bgs"], st["P"], workers=0)
 
 
 def test_loads_from_samples_match_the_form_assembly(setup):
