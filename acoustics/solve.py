@@ -274,22 +274,30 @@ class HelmholtzSystem:
             b -= self._K_media_cols @ p_media - (k * k) * (self._M_media_cols @ p_media)
         return b
 
-    def sample_backgrounds(self, ks, backgrounds: list
+    def sample_backgrounds(self, ks, backgrounds: list, pmap=None
                            ) -> tuple[CArray | None, CArray | None, CArray | None]:
         """Background samples for :meth:`rhs_from_samples` at every wavenumber of ``ks``.
 
         Returns ``gx, gy`` (n_k, n_rigid_points, n) and ``p_media`` (n_k, n_media, n)
         (None where the scene has no rigid facets / no media), vectorised over
         points, plane waves, backgrounds and wavenumbers by
-        :func:`acoustics.fields.sample_fields`.
+        :func:`acoustics.fields.sample_fields`.  ``pmap(f, blocks)``: optional
+        parallel map (e.g. a thread pool's) over two blocks of points.
         """
+        pmap = pmap or (lambda f, xs: [f(x) for x in xs])
         gx = gy = pm = None
+
+        def blocks(pts, gradient):
+            cuts = np.array_split(np.arange(pts.shape[1]), 2)
+            out = pmap(lambda c: sample_fields(pts[0, c], pts[1, c], ks, backgrounds,
+                                               gradient=gradient), cuts)
+            return [None if o[0] is None else np.concatenate(o, axis=1)
+                    for o in zip(*out, strict=True)]
+
         if self.rigid_basis is not None:
-            _, gx, gy = sample_fields(self.rigid_points[0], self.rigid_points[1], ks,
-                                      backgrounds, gradient=True)
+            _, gx, gy = blocks(self.rigid_points, True)
         if self.media_dofs.size:
-            x = self.media_points
-            pm = sample_fields(x[0], x[1], ks, backgrounds)[0]
+            pm = blocks(self.media_points, False)[0]
         return gx, gy, pm
 
     def rhs(self, k: float, backgrounds: list) -> CArray:

@@ -14,19 +14,21 @@ Two solvers (``method``):
 
 * ``"direct"``: factorise at every frequency, all right-hand sides (incidence
   angles) with one factorisation.
-* ``"recycled"``: factorise at a few *anchor* frequencies (spread evenly in
-  ``k^2``: ``A`` is linear in ``k^2``); every other system is solved by a
-  Galerkin projection onto one subspace shared by all frequencies and
-  right-hand sides, grown by residuals preconditioned with the nearest
-  anchor's LU (a block, multi-frequency form of anchor-preconditioned GMRES
-  with Krylov-subspace recycling; cf. Parks, de Sturler et al., "Recycling
-  Krylov subspaces for sequences of linear systems", SIAM J. Sci. Comput. 28,
-  1651 (2006)).  Each round costs one block solve per anchor and a few dense
-  passes over the basis; a system stops when its true relative residual
-  ``||b - A(k) u|| / ||b||`` is below ``rtol``, and ``iterations`` counts the
-  preconditioner applications it took.  A system still above ``rtol`` after
-  ``max_rounds`` (or when the basis would exceed ``max_basis``) is solved by
-  factorising at its frequency, so the answer is always certified.
+* ``"recycled"``: factorise at a few *anchor* frequencies
+  (:func:`anchor_indices`); every other system is solved by a Galerkin
+  projection onto one subspace shared by all frequencies and right-hand
+  sides, seeded with the anchors' solutions and grown by the residuals
+  preconditioned with the nearest anchor's LU (a block, multi-frequency form
+  of anchor-preconditioned GMRES with Krylov-subspace recycling; cf. Parks, de
+  Sturler et al., "Recycling Krylov subspaces for sequences of linear
+  systems", SIAM J. Sci. Comput. 28, 1651 (2006)).  Each round costs one block
+  triangular solve per anchor and a few dense passes over the basis (the
+  basis keeps ``C_p V``, so a residual needs no sparse product); a system
+  stops when its true relative residual ``||b - A(k) u|| / ||b||`` is at most
+  ``rtol``, and ``iterations`` counts the preconditioner applications it
+  took.  When convergence stalls the worst remaining frequency is factorised
+  and joins the anchors; past ``max_rounds`` (or ``max_basis`` vectors) every
+  remaining frequency is factorised, so every answer is certified.
 
 ``"auto"`` takes ``"recycled"`` for at most two right-hand sides per frequency
 and at least eight frequencies, ``"direct"`` otherwise: with seven incidence
@@ -99,6 +101,11 @@ class _Factor:
 
     def __init__(self, lu, perm: NDArray[np.int64] | None, iperm: NDArray[np.int64] | None):
         self.lu, self.perm, self.iperm = lu, perm, iperm
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the L and U factors [bytes] (complex values and int32 row indices)."""
+        return int((self.lu.L.nnz + self.lu.U.nnz) * 20)
 
     def solve(self, b: CArray) -> CArray:
         if self.perm is None:
@@ -207,6 +214,11 @@ class _Basis:
         self.B = B
         self.m = 0
 
+    @property
+    def nbytes(self) -> int:
+        """Memory of ``V``, ``C_p V`` and ``observe V`` as filled [bytes]."""
+        return int(self.m * 16 * (self.V.shape[0] * (1 + len(self.CV)) + self.PV.shape[0]))
+
     def reduced(self, k: float) -> CArray:
         m = self.m
         return sum((k ** p) * r[:m, :m] for p, r in self.R.items())
@@ -299,11 +311,11 @@ def _fields_of(backgrounds, ks) -> list[list[Field]] | list[Field]:
     return backgrounds if not callable(backgrounds) else [backgrounds(k) for k in ks]
 
 
-def _loads(system: HelmholtzSystem, ks: NDArray[np.float64], backgrounds) -> CArray:
+def _loads(system: HelmholtzSystem, ks: NDArray[np.float64], backgrounds, pmap) -> CArray:
     """Load vectors (n_k, ndof, n_rhs) of every wavenumber, backgrounds sampled at once."""
     if callable(backgrounds):  # legacy: a list of fields per wavenumber
         return np.array([system.rhs(k, backgrounds(k)) for k in ks])
-    gx, gy, pm = system.sample_backgrounds(ks, list(backgrounds))
+    gx, gy, pm = system.sample_backgrounds(ks, list(backgrounds), pmap)
     n = len(backgrounds)
     return np.array([system.rhs_from_samples(k, None if gx is None else gx[i],
                                              None if gy is None else gy[i],
@@ -329,9 +341,9 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
     rounds without every system converged, the worst remaining wavenumber is
     factorised too (promoted to an anchor); after ``max_rounds`` rounds, or
     when the basis would exceed ``max_basis`` vectors, every remaining
-    wavenumber is.  ``workers`` > 1 runs the direct method's factorisations and
-    the anchors' triangular solves in that many threads (SuperLU releases the
-    GIL; BLAS stays single-threaded).
+    wavenumber is.  ``workers`` > 1 runs the background sampling, the direct
+    method's factorisations and the anchors' triangular solves in that many
+    threads (numpy and SuperLU release the GIL; BLAS stays single-threaded).
     """
     t0 = time.perf_counter()
     ks = np.asarray(ks, float)
@@ -356,12 +368,12 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
 
     run = _direct if method == "direct" else _recycled
     with single_threaded_blas(), ThreadPoolExecutor(workers) as pool:
-        t = time.perf_counter()
-        B = _loads(system, ks, backgrounds)  # (n_k, ndof, n_rhs)
-        rhs_time = time.perf_counter() - t
-        family = MatrixFamily(system.matrix_terms(), system.opts)
         pmap = (lambda f, xs: list(pool.map(f, xs))) if workers > 1 else \
             (lambda f, xs: [f(x) for x in xs])
+        t = time.perf_counter()
+        B = _loads(system, ks, backgrounds, pmap)  # (n_k, ndof, n_rhs)
+        rhs_time = time.perf_counter() - t
+        family = MatrixFamily(system.matrix_terms(), system.opts)
         out = run(family, ks, B, observe, pmap, rtol=rtol, n_anchors=n_anchors,
                   max_rounds=max_rounds, max_basis=max_basis, stall_rounds=stall_rounds)
     values, res = out["values"], out["residual"]
@@ -389,12 +401,13 @@ def _direct(family: MatrixFamily, ks, B, observe, pmap, **_) -> dict:
         u = lu.solve(B[i])
         t2 = time.perf_counter()
         return (np.asarray(observe @ u).T, _rel_residual(family.matrix(ks[i]), u, B[i]),
-                t1 - t, t2 - t1)
+                t1 - t, t2 - t1, lu.nbytes)
 
     out = [one(0)] + pmap(one, range(1, nk))  # the first factorisation fixes the ordering
     return dict(values=np.array([o[0] for o in out]), residual=np.array([o[1] for o in out]),
                 iterations=np.zeros((nk, nr), np.int64), anchors=np.arange(nk),
-                factor_time=sum(o[2] for o in out), solve_time=sum(o[3] for o in out))
+                factor_time=sum(o[2] for o in out), solve_time=sum(o[3] for o in out),
+                stats=dict(lu_bytes_max=max(o[4] for o in out)))
 
 
 def _recycled(family: MatrixFamily, ks, B, observe, pmap, *, rtol, n_anchors, max_rounds,
@@ -442,7 +455,7 @@ def _recycled(family: MatrixFamily, ks, B, observe, pmap, *, rtol, n_anchors, ma
     def nearest(c):
         return anchors[int(np.argmin(np.abs(k2[c] - k2[anchors])))]
 
-    basis = _Basis(family.terms, Bf, observe, capacity=min(max_basis, n, max(128, 4 * nsys)),
+    basis = _Basis(family.terms, Bf, observe, capacity=min(max_basis, n, max(64, 3 * nsys)),
                    max_size=min(max_basis, n))
     # the anchors' own solutions seed the basis (there the Galerkin solution is exact)
     seed = np.hstack(lu_solves([(a, Bf[:, kof == a]) for a in anchors]))
@@ -527,4 +540,7 @@ def _recycled(family: MatrixFamily, ks, B, observe, pmap, *, rtol, n_anchors, ma
                 factor_time=T["factor"], solve_time=T["solve"], projection_time=T["proj"],
                 basis_size=basis.m,
                 stats=dict(rounds=rounds, fallback_factorisations=direct_extra,
-                           promoted_anchors=promoted, anchor_wavenumbers=ks[anchors].tolist()))
+                           promoted_anchors=promoted, anchor_wavenumbers=ks[anchors].tolist(),
+                           lu_bytes_max=max(f.nbytes for f in lus.values()),
+                           lu_bytes_held=sum(f.nbytes for f in lus.values()),
+                           basis_bytes=basis.nbytes))

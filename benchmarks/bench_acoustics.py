@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import resource
 import time
+import tracemalloc
 import warnings
 
 import numpy as np
@@ -196,8 +197,8 @@ def sweep_table(smoke=False):
     print("\n| angles | method | workers | one solve, same angles [s] | sweep [s] | sweep / one "
           "solve (1 angle) | sweep / one solve (same angles) | factorisations | iterations "
           "(total, max) | basis | max residual | max rel. diff. of s vs direct solves | "
-          "max rel. field diff. |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "max rel. field diff. | memory: numpy peak / LU factors held [MB] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     per_freq = {}
     for n_ang in ((1, 7) if smoke else (1, 2, 3, 7)):
         angles = np.deg2rad(np.linspace(30, 60, n_ang)) if n_ang > 1 else [np.pi / 4]
@@ -215,13 +216,19 @@ def sweep_table(smoke=False):
                 (rr := sweep(system, ks, b, P, method=m, rtol=1e-6, workers=w)),
                 metric(rr.values, x, y, b)), n_rep)
             total = t_setup + t_sw
+            tracemalloc.start()  # numpy's arrays (SuperLU's own memory is counted apart)
+            sweep(system, ks, bgs, P, method=method, rtol=1e-6, workers=workers)
+            peak = tracemalloc.get_traced_memory()[1] / 1e6
+            tracemalloc.stop()
+            held = r.stats["lu_bytes_held"] if method == "recycled" else \
+                workers * r.stats["lu_bytes_max"]
             ds = np.abs(s_sw / s_ref - 1).max()
             df = (np.linalg.norm(r.values - ref, axis=2) / np.linalg.norm(ref, axis=2)).max()
             print(f"| {n_ang} | {method} | {workers} | {t_one_n:.2f} | {total:.2f} | "
                   f"{total / t_one:.2f} | "
                   f"{total / t_one_n:.2f} | {r.n_factorisations} | {r.iterations.sum()}, "
                   f"{r.iterations.max()} | {r.basis_size} | {r.residual.max():.1e} | {ds:.1e} | "
-                  f"{df:.1e} |")
+                  f"{df:.1e} | {peak:.0f} / {held / 1e6:.0f} |")
             if method == "recycled" and workers == 1:
                 per_freq[n_ang] = r
     for n_ang, r in per_freq.items():
