@@ -328,8 +328,9 @@ class HelmholtzSystem:
         if np.any(res > 1e-6):
             warnings.warn(f"large relative residual {res.max():.2e} of the direct solve",
                           RuntimeWarning, stacklevel=2)
-        stats = dict(nnz_L=int(lu.L.nnz), nnz_U=int(lu.U.nnz),
-                     lu_memory_bytes=int((lu.L.nnz + lu.U.nnz) * 16 + A.nnz * 16))
+        # lu.nnz: SuperLU's stored entries (lu.L / lu.U would copy the factors: 0.09 s and
+        # 90 MB at 30k DOF); 16-byte values and 4-byte indices
+        stats = dict(nnz_LU=int(lu.nnz), lu_memory_bytes=int((lu.nnz + A.nnz) * 20))
         return Solution(self, k, u, res, t2 - t1, t3 - t2, t1 - t0, stats)
 
 

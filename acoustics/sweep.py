@@ -39,10 +39,11 @@ pays (``benchmarks/results/acoustics.md``).
 
 from __future__ import annotations
 
+import queue
 import threading
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -104,8 +105,9 @@ class _Factor:
 
     @property
     def nbytes(self) -> int:
-        """Memory of the L and U factors [bytes] (complex values and int32 row indices)."""
-        return int((self.lu.L.nnz + self.lu.U.nnz) * 20)
+        """Memory of the L and U factors [bytes] (SuperLU's stored entries: complex values,
+        int32 indices; ``lu.L`` / ``lu.U`` would copy them)."""
+        return int(self.lu.nnz * 20)
 
     def solve(self, b: CArray) -> CArray:
         if self.perm is None:
@@ -195,14 +197,108 @@ def anchor_indices(ks: NDArray[np.float64], n_anchors: int) -> NDArray[np.int64]
     return idx.astype(np.int64)
 
 
+class _FactorStore:
+    """Factors of ``A(k)`` at chosen wavenumbers, each kept by the thread that made it.
+
+    A SuperLU factor made in one thread and freed in another is never released
+    (scipy issue #15921; +45 MB per factor here), so with ``workers`` > 1 every
+    factor lives and dies in its owner thread and the caller only sends it work
+    (factorise, block triangular solves); with one worker everything runs in
+    the caller's thread.
+    """
+
+    def __init__(self, family: MatrixFamily, ks: NDArray[np.float64], workers: int):
+        self.family, self.ks, self.workers = family, ks, workers
+        self.owner: dict[int, int] = {}
+        self.nbytes: dict[int, int] = {}
+        self.factor_time = self.solve_time = 0.0
+        self._stores: list[dict] = [{} for _ in range(workers)]
+        self._queues: list[queue.SimpleQueue] = []
+        self._threads: list[threading.Thread] = []
+        if workers > 1:
+            for st in self._stores:
+                q: queue.SimpleQueue = queue.SimpleQueue()
+                th = threading.Thread(target=self._serve, args=(q, st), daemon=True)
+                th.start()
+                self._queues.append(q)
+                self._threads.append(th)
+
+    @staticmethod
+    def _serve(q: queue.SimpleQueue, store: dict) -> None:
+        while True:
+            item = q.get()
+            if item is None:
+                store.clear()  # the factors are freed in the thread that made them
+                return
+            fn, fut = item
+            try:
+                fut.set_result(fn(store))
+            except BaseException as exc:  # handed to the caller
+                fut.set_exception(exc)
+
+    def _submit(self, w: int, fn) -> Future:
+        fut: Future = Future()
+        if self.workers == 1:
+            fut.set_result(fn(self._stores[0]))
+        else:
+            self._queues[w].put((fn, fut))
+        return fut
+
+    def __contains__(self, i: int) -> bool:
+        return i in self.owner
+
+    def factorise(self, idx: Sequence[int]) -> None:
+        """Factorise at ``ks[i]`` for each i (the very first one alone: it fixes the ordering)."""
+        def task(store, i):
+            t = time.perf_counter()
+            f = self.family.factorise(self.ks[i])
+            store[i] = f
+            return i, time.perf_counter() - t, f.nbytes
+
+        todo = [int(i) for i in idx if int(i) not in self.owner]
+        batches = [todo[:1], todo[1:]] if self.family.perm is None else [todo]
+        for batch in batches:
+            futs = []
+            for i in batch:
+                self.owner[i] = w = len(self.owner) % self.workers
+                futs.append(self._submit(w, lambda st, i=i: task(st, i)))
+            for f in futs:
+                i, dt, nb = f.result()
+                self.factor_time += dt
+                self.nbytes[i] = nb
+
+    def solve(self, groups: Sequence[tuple[int, CArray]]) -> list[CArray]:
+        """``[(i, R), ...]`` -> ``[A(ks[i])^-1 R, ...]``, the owners in parallel."""
+        def task(store, i, R):
+            t = time.perf_counter()
+            z = store[i].solve(R)
+            return z, time.perf_counter() - t
+
+        futs = [self._submit(self.owner[i], lambda st, i=i, R=R: task(st, i, R))
+                for i, R in groups]
+        out = []
+        for f in futs:
+            z, dt = f.result()
+            self.solve_time += dt
+            out.append(z)
+        return out
+
+    def close(self) -> None:
+        for q in self._queues:
+            q.put(None)
+        for th in self._threads:
+            th.join()
+        self._stores[0].clear()
+
+
 class _Basis:
     """Orthonormal basis ``V`` (n, m) with ``C_p V``, ``observe V`` and the Galerkin data
     ``V^H C_p V``, ``V^H B``: a system's residual is then two dense products, no sparse one."""
 
     def __init__(self, terms: dict[int, sparse.csr_matrix], B: CArray, observe,
-                 capacity: int, max_size: int, reorthogonalise: bool = True):
+                 max_size: int, reorthogonalise: bool = True):
         n = B.shape[0]
-        self.max_size = max_size
+        self.max_size = capacity = max_size  # np.zeros: pages are touched only when filled
         self.reorth = reorthogonalise
         self.terms = terms
         self.observe = observe
@@ -255,8 +351,6 @@ class _Basis:
         p = Q.shape[1]
         if m + p > self.max_size:
             raise _BasisFull
-        if m + p > self.V.shape[1]:
-            self._grow(max(m + p, 2 * self.V.shape[1]))
         V = self.V[:, :m]
         for pw, r in self.R.items():
             cq, cv = self.terms[pw] @ Q, self.CV[pw]
@@ -270,27 +364,6 @@ class _Basis:
         self.V[:, m:m + p] = Q
         self.m = m + p
         return p
-
-    def _grow(self, cap: int) -> None:
-        cap = min(cap, self.max_size)
-        m = self.m
-        for name in ("V", "PV"):
-            old = getattr(self, name)
-            new = np.zeros((old.shape[0], cap), complex, order="F")
-            new[:, :m] = old[:, :m]
-            setattr(self, name, new)
-        for p, cv in self.CV.items():
-            new = np.zeros((cv.shape[0], cap), complex, order="F")
-            new[:, :m] = cv[:, :m]
-            self.CV[p] = new
-        for p, r in self.R.items():
-            r2 = np.zeros((cap, cap), complex)
-            r2[:m, :m] = r[:m, :m]
-            self.R[p] = r2
-        vb = np.zeros((cap, self.VhB.shape[1]), complex)
-        vb[:m] = self.VhB[:m]
-        self.VhB = vb
-
 
 class _BasisFull(Exception):
     pass
@@ -341,9 +414,9 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
     rounds without every system converged, the worst remaining wavenumber is
     factorised too (promoted to an anchor); after ``max_rounds`` rounds, or
     when the basis would exceed ``max_basis`` vectors, every remaining
-    wavenumber is.  ``workers`` > 1 runs the background sampling, the direct
-    method's factorisations and the anchors' triangular solves in that many
-    threads (numpy and SuperLU release the GIL; BLAS stays single-threaded).
+    wavenumber is.  ``workers`` > 1 runs the background sampling, the
+    factorisations and the anchors' triangular solves in that many threads
+    (numpy and SuperLU release the GIL; BLAS stays single-threaded).
     """
     t0 = time.perf_counter()
     ks = np.asarray(ks, float)
@@ -375,7 +448,8 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
         rhs_time = time.perf_counter() - t
         family = MatrixFamily(system.matrix_terms(), system.opts)
         out = run(family, ks, B, observe, pmap, rtol=rtol, n_anchors=n_anchors,
-                  max_rounds=max_rounds, max_basis=max_basis, stall_rounds=stall_rounds)
+                  max_rounds=max_rounds, max_basis=max_basis, stall_rounds=stall_rounds,
+                  workers=workers)
     values, res = out["values"], out["residual"]
     if not (np.all(np.isfinite(res)) and np.all(np.isfinite(values))):
         raise FloatingPointError("non-finite values in the frequency sweep")
@@ -411,7 +485,7 @@ def _direct(family: MatrixFamily, ks, B, observe, pmap, **_) -> dict:
 
 
 def _recycled(family: MatrixFamily, ks, B, observe, pmap, *, rtol, n_anchors, max_rounds,
-              max_basis, stall_rounds) -> dict:
+              max_basis, stall_rounds, workers) -> dict:
     """Anchor factorisations + a Galerkin subspace shared by every (wavenumber, rhs) system."""
     nk, n, nr = B.shape
     nsys = nk * nr
@@ -422,125 +496,102 @@ def _recycled(family: MatrixFamily, ks, B, observe, pmap, *, rtol, n_anchors, ma
     vals = np.zeros((nsys, observe.shape[0]), complex)
     res = np.full(nsys, np.inf)
     its = np.zeros(nsys, np.int64)
-    T = dict(factor=0.0, solve=0.0, proj=0.0)
+    T = dict(proj=0.0)
     anchors = [int(a) for a in anchor_indices(ks, n_anchors)]
-    lus = {}
+    lus = _FactorStore(family, ks, workers)
+    try:
+        lus.factorise(anchors)
+        k2 = ks**2
 
-    lock = threading.Lock()
+        def nearest(c):
+            return anchors[int(np.argmin(np.abs(k2[c] - k2[anchors])))]
 
-    def factor(i):
+        basis = _Basis(family.terms, Bf, observe, max_size=min(max_basis, n))
+        # the anchors' own solutions seed the basis (there the Galerkin solution is exact)
+        seed = np.hstack(lus.solve([(a, Bf[:, kof == a]) for a in anchors]))
         t = time.perf_counter()
-        lu = family.factorise(ks[i])
-        with lock:
-            lus[i] = lu
-            T["factor"] += time.perf_counter() - t
-
-    def lu_solve(i, R):
-        t = time.perf_counter()
-        z = lus[i].solve(R)
-        with lock:
-            T["solve"] += time.perf_counter() - t
-        return z
-
-    def lu_solves(groups):
-        """``[(anchor, R), ...]`` -> preconditioned blocks, the anchors in parallel."""
-        return pmap(lambda g: lu_solve(*g), groups)
-
-    # factorised in this thread: a SuperLU factor made in a worker thread and freed in
-    # another is never released (scipy issue #15921; measured +45 MB per factor)
-    for a in anchors:
-        factor(a)
-    k2 = ks**2
-
-    def nearest(c):
-        return anchors[int(np.argmin(np.abs(k2[c] - k2[anchors])))]
-
-    basis = _Basis(family.terms, Bf, observe, capacity=min(max_basis, n, max(64, 3 * nsys)),
-                   max_size=min(max_basis, n))
-    # the anchors' own solutions seed the basis (there the Galerkin solution is exact)
-    seed = np.hstack(lu_solves([(a, Bf[:, kof == a]) for a in anchors]))
-    t = time.perf_counter()
-    basis.add(seed)
-    T["proj"] += time.perf_counter() - t
-    done = np.zeros(nsys, bool)
-    rounds = since = 0
-    direct_extra, promoted = [], []
-
-    def solve_at(i):
-        """Systems of wavenumber i with its own factorisation (certified residual)."""
-        cols = np.flatnonzero((kof == i) & ~done)
-        u = lu_solve(i, Bf[:, cols])
-        res[cols] = _rel_residual(family.matrix(ks[i]), u, Bf[:, cols])
-        vals[cols] = np.asarray(observe @ u).T
-        its[cols] = 0
-        done[cols] = True
-        return u
-
-    while True:
-        t = time.perf_counter()
-        act = np.flatnonzero(~done)
-        m = basis.m
-        Y = np.empty((m, act.size), complex)
-        for i in np.unique(kof[act]):
-            sel = kof[act] == i
-            G = basis.reduced(ks[i])
-            try:
-                Y[:, sel] = np.linalg.solve(G, basis.VhB[:m, act[sel]])
-            except np.linalg.LinAlgError:
-                Y[:, sel] = np.linalg.lstsq(G, basis.VhB[:m, act[sel]], rcond=None)[0]
-        R = basis.residual(act, Y, ks[kof[act]])
-        rel = np.linalg.norm(R, axis=0) / bn[act]
-        ok = rel <= rtol
-        res[act] = rel
-        vals[act[ok]] = (basis.PV[:, :m] @ Y[:, ok]).T
-        done[act[ok]] = True
+        basis.add(seed)
         T["proj"] += time.perf_counter() - t
-        if done.all():
-            break
-        bad = act[~ok]
-        rounds += 1
-        since += 1
-        if rounds > max_rounds or basis.m + bad.size > basis.max_size:
-            for i in np.unique(kof[bad]):  # out of budget: factorise where systems remain
-                if i not in lus:
-                    factor(i)
-                    direct_extra.append(int(i))
-                solve_at(i)
-            break
-        if since > stall_rounds:
-            # slow convergence: promote the worst remaining wavenumber to an anchor; its
-            # solutions join the basis and its LU preconditions its neighbours from now on
-            i = int(kof[bad][np.argmax(rel[~ok])])
-            factor(i)
-            promoted.append(i)
-            anchors.append(i)
-            u = solve_at(i)
+        done = np.zeros(nsys, bool)
+        rounds = since = 0
+        direct_extra, promoted = [], []
+
+        def solve_at(i):
+            """Systems of wavenumber i with its own factorisation (certified residual)."""
+            cols = np.flatnonzero((kof == i) & ~done)
+            u = lus.solve([(i, Bf[:, cols])])[0]
+            res[cols] = _rel_residual(family.matrix(ks[i]), u, Bf[:, cols])
+            vals[cols] = np.asarray(observe @ u).T
+            its[cols] = 0
+            done[cols] = True
+            return u
+
+        while True:
             t = time.perf_counter()
-            basis.add(u)
+            act = np.flatnonzero(~done)
+            m = basis.m
+            Y = np.empty((m, act.size), complex)
+            for i in np.unique(kof[act]):
+                sel = kof[act] == i
+                G = basis.reduced(ks[i])
+                try:
+                    Y[:, sel] = np.linalg.solve(G, basis.VhB[:m, act[sel]])
+                except np.linalg.LinAlgError:
+                    Y[:, sel] = np.linalg.lstsq(G, basis.VhB[:m, act[sel]], rcond=None)[0]
+            R = basis.residual(act, Y, ks[kof[act]])
+            rel = np.linalg.norm(R, axis=0) / bn[act]
+            ok = rel <= rtol
+            res[act] = rel
+            vals[act[ok]] = (basis.PV[:, :m] @ Y[:, ok]).T
+            done[act[ok]] = True
             T["proj"] += time.perf_counter() - t
-            since = 0
-            continue
-        near = np.array([nearest(c) for c in kof[bad]])
-        Rb = R[:, ~ok]
-        groups = [(a, Rb[:, near == a]) for a in np.unique(near)]
-        Z = np.empty((n, bad.size), complex)
-        for (a, _), z in zip(groups, lu_solves(groups), strict=True):
-            Z[:, near == a] = z
-        its[bad] += 1
-        t = time.perf_counter()
-        try:
-            added = basis.add(Z)
-        except _BasisFull:
-            added = 0
-        T["proj"] += time.perf_counter() - t
-        if not added:  # nothing new in the preconditioned residuals: promote next round
-            since = stall_rounds + 1
-    return dict(values=vals.reshape(nk, nr, -1), residual=res.reshape(nk, nr),
-                iterations=its.reshape(nk, nr), anchors=np.array(sorted(lus)),
-                factor_time=T["factor"], solve_time=T["solve"], projection_time=T["proj"],
-                basis_size=basis.m,
-                stats=dict(rounds=rounds, fallback_factorisations=direct_extra,
-                           promoted_anchors=promoted, anchor_wavenumbers=ks[anchors].tolist(),
-                           lu_bytes_max=max(f.nbytes for f in lus.values()),
-                           lu_bytes_held=sum(f.nbytes for f in lus.values()),
-                           basis_bytes=basis.nbytes))
+            if done.all():
+                break
+            bad = act[~ok]
+            rounds += 1
+            since += 1
+            if rounds > max_rounds or basis.m + bad.size > basis.max_size:
+                left = [int(i) for i in np.unique(kof[bad])]  # out of budget: factorise them
+                direct_extra = [i for i in left if i not in lus]
+                lus.factorise(direct_extra)
+                for i in left:
+                    solve_at(i)
+                break
+            if since > stall_rounds:
+                # slow convergence: promote the worst remaining wavenumber to an anchor; its
+                # solutions join the basis and its LU preconditions its neighbours from now on
+                i = int(kof[bad][np.argmax(rel[~ok])])
+                lus.factorise([i])
+                promoted.append(i)
+                anchors.append(i)
+                u = solve_at(i)
+                t = time.perf_counter()
+                basis.add(u)
+                T["proj"] += time.perf_counter() - t
+                since = 0
+                continue
+            near = np.array([nearest(c) for c in kof[bad]])
+            Rb = R[:, ~ok]
+            groups = [(a, Rb[:, near == a]) for a in np.unique(near)]
+            Z = np.empty((n, bad.size), complex)
+            for (a, _), z in zip(groups, lus.solve(groups), strict=True):
+                Z[:, near == a] = z
+            its[bad] += 1
+            t = time.perf_counter()
+            try:
+                added = basis.add(Z)
+            except _BasisFull:
+                added = 0
+            T["proj"] += time.perf_counter() - t
+            if not added:  # nothing new in the preconditioned residuals: promote next round
+                since = stall_rounds + 1
+        return dict(values=vals.reshape(nk, nr, -1), residual=res.reshape(nk, nr),
+                    iterations=its.reshape(nk, nr), anchors=np.array(sorted(lus.nbytes)),
+                    factor_time=lus.factor_time, solve_time=lus.solve_time,
+                    projection_time=T["proj"], basis_size=basis.m,
+                    stats=dict(rounds=rounds, fallback_factorisations=direct_extra,
+                               promoted_anchors=promoted, anchor_wavenumbers=ks[anchors].tolist(),
+                               lu_bytes_max=max(lus.nbytes.values()),
+                               lu_bytes_held=sum(lus.nbytes.values()), basis_bytes=basis.nbytes))
+    finally:
+        lus.close()
