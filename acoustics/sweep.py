@@ -351,11 +351,13 @@ class _Basis:
         p = Q.shape[1]
         if m + p > self.max_size:
             raise _BasisFull
-        V = self.V[:, :m]
-        for pw, r in self.R.items():
-            cq, cv = self.terms[pw] @ Q, self.CV[pw]
+        CQ = np.hstack([c @ Q for c in self.terms.values()])
+        if m:
+            H = _hdot(self.V[:, :m], CQ)  # V^H C_p Q for every term: one pass over V
+        for i, (pw, r) in enumerate(self.R.items()):
+            cq, cv = CQ[:, i * p:(i + 1) * p], self.CV[pw]
             if m:
-                r[:m, m:m + p] = _hdot(V, cq)  # V^H C Q
+                r[:m, m:m + p] = H[:, i * p:(i + 1) * p]
                 r[m:m + p, :m] = _hdot(Q, cv[:, :m])  # Q^H C V
             r[m:m + p, m:m + p] = _hdot(Q, cq)
             cv[:, m:m + p] = cq
