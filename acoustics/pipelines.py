@@ -413,9 +413,10 @@ class CloakBandwidth:
         # speed reference: one full single-frequency solve of the cloak (mesh, assembly,
         # factorisation, metric) on the sweep's mesh, at f0 and the reference incidence
         f0 = 0.5 * (p.f_min + p.f_max)
+        scene = cloak_scene(design, lay, p.model)  # built outside both timings
         t = time.perf_counter()
-        one = _solve_s(cloak_scene(design, lay, p.model), f0, opts, p.obs_step,
-                       mesh_frequency=p.f_max, k_ref=float(ks.min()))
+        one = _solve_s(scene, f0, opts, p.obs_step, mesh_frequency=p.f_max,
+                       k_ref=float(ks.min()))
         one_s = time.perf_counter() - t
         ratio = out["cloak"] / out["object"]
         ds = xr.Dataset(
