@@ -60,3 +60,12 @@ def test_quadrature_converged():
     x, y = np.meshgrid(np.linspace(-4.5, 4.5, 40), np.linspace(0, 4, 20))
     ref = GaussianBeam(np.deg2rad(60), 1.5, n_waves=256)(x, y, k)
     assert np.abs(GaussianBeam(np.deg2rad(60), 1.5)(x, y, k) - ref).max() < 1e-9
+
+
+def test_quadrature_converged_above_the_spectrum_cut():
+    # above k = 12 / waist the nodes cover |q| <= 12 / waist only (A < exp(-36) beyond)
+    x, y = np.meshgrid(np.linspace(-4.5, 4.5, 30), np.linspace(-1, 4, 12))
+    for f in (400.0, 600.0, 1500.0):
+        k = wavenumber(f)
+        ref = GaussianBeam(np.deg2rad(45), 1.5, n_waves=512)(x, y, k)
+        assert np.abs(GaussianBeam(np.deg2rad(45), 1.5)(x, y, k) - ref).max() < 1e-12
