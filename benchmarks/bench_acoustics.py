@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import resource
 import time
-import tracemalloc
 import warnings
 
 import numpy as np
@@ -134,6 +133,22 @@ def scene_table(smoke=False):
     _ = object_scene
 
 
+def _peak_rss_increase(fn) -> float:
+    """Peak resident memory [MB] of ``fn()`` above the resident memory before it (Linux:
+    the high-water mark is reset through /proc/self/clear_refs; SuperLU's memory counts)."""
+    def status(key):
+        with open("/proc/self/status") as f:
+            return next(int(ln.split()[1]) for ln in f if ln.startswith(key)) / 1024
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+    except OSError:
+        return float("nan")
+    before = status("VmRSS")
+    fn()
+    return status("VmHWM") - before
+
+
 def _best(fn, n):
     """Smallest wall time of ``n`` calls (the machine is shared) and the last result."""
     best, out = np.inf, None
@@ -197,7 +212,7 @@ def sweep_table(smoke=False):
     print("\n| angles | method | workers | one solve, same angles [s] | sweep [s] | sweep / one "
           "solve (1 angle) | sweep / one solve (same angles) | factorisations | iterations "
           "(total, max) | basis | max residual | max rel. diff. of s vs direct solves | "
-          "max rel. field diff. | memory: numpy peak / LU factors held [MB] |")
+          "max rel. field diff. | peak memory of the sweep [MB] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     per_freq = {}
     for n_ang in ((1, 7) if smoke else (1, 2, 3, 7)):
@@ -216,19 +231,15 @@ def sweep_table(smoke=False):
                 (rr := sweep(system, ks, b, P, method=m, rtol=1e-6, workers=w)),
                 metric(rr.values, x, y, b)), n_rep)
             total = t_setup + t_sw
-            tracemalloc.start()  # numpy's arrays (SuperLU's own memory is counted apart)
-            sweep(system, ks, bgs, P, method=method, rtol=1e-6, workers=workers)
-            peak = tracemalloc.get_traced_memory()[1] / 1e6
-            tracemalloc.stop()
-            held = r.stats["lu_bytes_held"] if method == "recycled" else \
-                workers * r.stats["lu_bytes_max"]
+            peak = _peak_rss_increase(lambda b=bgs, m=method, w=workers: sweep(
+                system, ks, b, P, method=m, rtol=1e-6, workers=w))
             ds = np.abs(s_sw / s_ref - 1).max()
             df = (np.linalg.norm(r.values - ref, axis=2) / np.linalg.norm(ref, axis=2)).max()
             print(f"| {n_ang} | {method} | {workers} | {t_one_n:.2f} | {total:.2f} | "
                   f"{total / t_one:.2f} | "
                   f"{total / t_one_n:.2f} | {r.n_factorisations} | {r.iterations.sum()}, "
                   f"{r.iterations.max()} | {r.basis_size} | {r.residual.max():.1e} | {ds:.1e} | "
-                  f"{df:.1e} | {peak:.0f} / {held / 1e6:.0f} |")
+                  f"{df:.1e} | {peak:.0f} |")
             if method == "recycled" and workers == 1:
                 per_freq[n_ang] = r
     for n_ang, r in per_freq.items():
