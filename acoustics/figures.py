@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 __all__ = ["fields_figure", "geometry_figure", "models_figure", "scan_figure",
-           "bandwidth_figure", "deployment_figure"]
+           "bandwidth_figure", "deployment_figure", "design_map_figure"]
 
 
 def _outline(ax, design, lines=None):
@@ -169,5 +169,53 @@ def deployment_figure(ds, profiles):
     axes[1].set_ylabel("y [m]")
     axes[1].legend(fontsize=7)
     axes[1].set_title("plate cross-sections (right half)")
+    fig.tight_layout()
+    return fig
+
+
+def design_map_figure(ds, summary):
+    """Design study: s_cloak / s_object over hole diameter x triangle member (object height
+    as contours), the one-parameter lines through the map's best point, and the best
+    design's ratio over frequency and incidence."""
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.0))
+    ax = axes[0]
+    ih = np.argsort(ds.hole_diameter.values)
+    order = np.argsort(ds.member_scale.values)
+    h = ds.hole_diameter.values[ih] * 1e3
+    m = ds.member_scale.values
+    r = ds.map_ratio.values[ih][:, order]
+    height = ds.map_object_height_m.values[ih][:, order]
+    im = ax.pcolormesh(m[order], h, r, shading="nearest", cmap="magma_r", vmin=0, vmax=1)
+    fig.colorbar(im, ax=ax, label="s_cloak / s_object")
+    for i, hi in enumerate(h):
+        for j, mj in enumerate(m[order]):
+            H1 = height[i, j]
+            txt = "n/a" if not np.isfinite(r[i, j]) else f"{r[i, j]:.2f}\nH1 {H1:.2f}"
+            ax.text(mj, hi, txt, ha="center", va="center", fontsize=7, color="c")
+    ax.set_xlabel("member c / c_matched")
+    ax.set_ylabel("hole diameter [mm]")
+    ax.set_title(f"map (a = {summary['best_spec']['a'] * 1e3:g} mm panels)")
+    ax = axes[1]
+    for dim, label in (("a", "Miura panel a"), ("t", "plate thickness t"),
+                       ("hole_pitch", "hole pitch")):
+        cd = f"line_{dim}"
+        if cd in ds.coords and ds[cd].size:
+            ax.plot(ds[cd].values * 1e3, ds[f"{cd}_ratio"].values, "o-", label=label)
+    ax.axhline(summary["reference_ratio"], color="0.5", ls=":", label="paper geometry")
+    ax.axhline(0.3, color="r", ls="--", lw=1, label="target 0.3")
+    ax.set_xlabel("parameter [mm]")
+    ax.set_ylabel("s_cloak / s_object")
+    ax.set_title("lines through the map's best point")
+    ax.legend(fontsize=7)
+    ax = axes[2]
+    for j, a in enumerate(ds.robust_incidence.values):
+        ax.plot(ds.robust_frequency.values, ds.robust_ratio.values[:, j], "o-",
+                label=f"{np.rad2deg(a):.0f} deg")
+    ax.axhline(0.3, color="r", ls="--", lw=1)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("s_cloak / s_object")
+    ax.set_title(f"best design: {summary['best_ratio']:.3f} at 300 Hz "
+                 f"(H1 = {summary['best_object_height_m']:.2f} m)")
+    ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
