@@ -32,7 +32,8 @@ CLAIMS: list[Claim] = [
           reason="rigid plates can only raise the bulk modulus (1.06 kappa0) while the map "
                  "asks for 0.39 kappa0: the anisotropy-matched plate medium is 2.9 times too "
                  "heavy and too stiff; the transfer-impedance plate cloak gives s_cloak / "
-                 "s_object = 0.48 (homogenised 0.59); the ideal medium gives 2e-4",
+                 "s_object = 0.48 (homogenised 0.59); the ideal medium gives 2e-4; the best "
+                 "design of the cloak_design study gives 0.35",
           figure="fields.png", paper_figure="Fig. Application (b)"),
     Claim(id="acoustics.ideal_medium",
           text="the exact transformation medium of the linear map cancels the object's "
@@ -60,4 +61,15 @@ CLAIMS: list[Claim] = [
                  "at 85 deg); it stays <= 0.6 up to theta = 20 deg: partial deployment still "
                  "cloaks partly",
           figure="deployment.png"),
+    Claim(id="acoustics.design_target",
+          text="some design freedom (Miura panel length, hole size and pitch, triangle member, "
+               "plate thickness) brings the realisable (transfer-impedance) cloak to s_cloak <= "
+               "0.3 s_object at 300 Hz, 45 deg (issue target)", where="new",
+          case="cloak_design", key="best_ratio", beyond_paper=True, expected=0.0, abs_tol=0.3,
+          reproducible=False,
+          reason="best of 23 designs: 0.353 (8 mm holes, matched member, 2.5 cm Miura panels that "
+                 "fill the layers; object unchanged, H1 = 0.75 m), from 0.48 with 5 cm panels; "
+                 "bigger holes or other members are worse or shrink the object; 0.34-0.77 over "
+                 "280..320 Hz x 40..50 deg; ratio changes 0.7 % from ppw 10 to 14",
+          figure="design_map.png"),
 ]
