@@ -65,6 +65,18 @@ CLAIMS: list[Claim] = [
           reason="from a 2 deg pre-fold we get 12.3 deg before the locking angle 35.3 deg; "
                  "links on different panels lean differently (spread up to ~20 deg)",
           figure="folding_paths.png", paper_figure="Fig. FoldingPaths(b, i)"),
+    Claim(id="mechanics.fold90_E_trend", text="double-branch eta = 90 deg: the elastic path "
+          "cuts the rigid sway/fold corner and approaches it as the Young's modulus grows "
+          "(0.5 .. 2 E0)", where="Sec. Elastic folding paths, Fig. FoldingPaths(c, i)",
+          case="folding_paths", key="eta90_transition_trend_with_E", paper_value="decreasing",
+          reproducible=True,
+          reason="from the flat sway state (beta0 = 88 deg) the sway-to-fold limit point (peak "
+                 "folding force) falls 43.2, 39.9, 38.3, 35.5, 33.6 deg for 0.5..2 E0 (sheets' "
+                 "E); the trend is the paper's but the corner is far from rigid (it saturates "
+                 "near 18 deg as E1 -> 100 E0: the links' own compliance), the sheets fold "
+                 "20 % off the Miura shape, and scaling both moduli changes nothing (exact "
+                 "similarity, tested)",
+          figure="folding_paths.png", paper_figure="Fig. FoldingPaths(c, i)"),
     Claim(id="mechanics.eta_star_symmetric", text="x-y coupling of the compliance vanishes at "
           "eta* (a circular polar plot) for the mirror-symmetric supports",
           where="new", case="stiffness", key="coupling_at_eta_star", beyond_paper=True,

@@ -23,7 +23,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..kinematics import sway_angle
 from ..stack import Stack
@@ -47,7 +47,7 @@ PERTURB = {
 }
 
 __all__ = ["FoldingSetup", "folding_setup", "fold_path", "FoldPath", "rigid_velocity",
-           "flat_buckling", "FlatBuckling"]
+           "flat_buckling", "FlatBuckling", "miura_misfit"]
 
 Array = NDArray[np.float64]
 
@@ -82,14 +82,29 @@ class FoldingSetup:
 def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = MYLAR,
                   refine: int = 1, perturb_ratio: float = 0.01,
                   supports: str = "edge", perturb: str = "edges_both",
-                  probe_deg: float = 1.0, theta0: float = 0.0) -> FoldingSetup:
+                  probe_deg: float = 1.0, theta0: float = 0.0,
+                  beta0: float | None = None) -> FoldingSetup:
     """Mesh ``stack`` and set up the paper's supports and loads (see module doc).
 
     ``theta0`` [rad] > 0 starts from a stress-free, slightly pre-folded rigid state
     (a geometric perturbation, as in the paper's experiments) instead of the flat one.
+    ``beta0`` [rad] starts a double-branch design (eta = 0, 90 or 180 deg) from the
+    flat state on its sway branch at that link angle: at theta = 0 every beta is a
+    rigid, stress-free state (Special Case 3), so this is an exact start, and a
+    beta0 slightly below 90 deg picks the non-penetrating side (Special Case 1).
     """
+    if beta0 is not None:
+        if theta0 != 0.0:
+            raise ValueError(f"beta0 = {beta0} needs theta0 = 0 (a sway state is rigid only "
+                             f"when flat), got theta0 = {theta0}")
+        eta = stack.link.eta
+        if min(abs(eta), abs(eta - np.pi / 2), abs(eta - np.pi)) > 1e-12:
+            raise ValueError(f"beta0 is only meaningful for eta = 0, 90 or 180 deg (a sway "
+                             f"branch), got eta = {np.rad2deg(eta):g} deg")
+        if not 0.0 < beta0 < np.pi:
+            raise ValueError(f"beta0 = {np.rad2deg(beta0):g} deg must be in (0, 180) deg")
     mesh = mesh_stack(stack, theta0, sheet=sheet, link=link, refine=refine,
-                      check_contact=False)
+                      check_contact=False, beta=beta0)
     bottom = stack.sheets[0]
     nx = int(bottom.mask.shape[0] + bottom.i0)
     i0, j0 = bottom.i0, bottom.j0
@@ -111,7 +126,7 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
     pert_nodes = np.array([mesh.node(k, i, j) for k, i, j in pert])
     # direction: rigid displacement of those vertices from flat to a slightly folded state
     th = theta0 + np.deg2rad(probe_deg)
-    s1 = rigid_state(stack, th, check_contact=False)
+    s1 = rigid_state(stack, th, beta=beta0, check_contact=False)
     X1 = []
     for k, i, j in pert:
         vij = mesh.layer_vertex_ij[k]
@@ -134,11 +149,28 @@ class FoldPath:
     lam: Array  # folding force per load node [N]
     delta: Array  # Delta [m]
     path: PathResult
+    mesh: StackMesh | None = None  # the model the path was traced on
 
     @property
     def max_beta_deviation(self) -> float:
         """max |beta - beta_rigid| over the path [rad]."""
         return float(np.max(np.abs(self.beta - self.beta_rigid)))
+
+    def transition(self, beta_switch: float = np.pi / 4) -> tuple[float, float] | None:
+        """Sway-to-fold transition of a double-branch path (eta = 90 deg).
+
+        The limit point: the increment of peak folding force before beta first
+        falls below ``beta_switch`` [rad].  Returns (theta [rad], force per load
+        node [N]), or None when beta never falls below ``beta_switch``.  A rigid
+        assembly switches at theta = 0 (the corner of Fig. FoldingPaths(c, i)).
+        Past the limit point the path snaps back; where MGDCM lands after it
+        depends on the step size, so only the limit point is reported.
+        """
+        below = np.flatnonzero(self.beta < beta_switch)
+        if below.size == 0:
+            return None
+        k = int(np.argmax(self.lam[: below[0] + 1]))
+        return float(self.theta[k]), float(self.lam[k])
 
 
 def fold_path(setup: FoldingSetup, n_steps: int = 200, lam0: float = 0.2,
@@ -162,7 +194,7 @@ def fold_path(setup: FoldingSetup, n_steps: int = 200, lam0: float = 0.2,
     res.wall_s = time.perf_counter() - t0
     return FoldPath(theta=rec["theta"], beta=rec["beta"], beta_spread=rec["beta_spread"],
                     beta_rigid=np.asarray(beta_rigid), lam=res.lam, delta=rec["delta"],
-                    path=res)
+                    path=res, mesh=mesh)
 
 
 def rigid_velocity(setup: FoldingSetup, theta: float | None = None, h: float = 1e-6) -> Array:
@@ -234,3 +266,41 @@ def flat_buckling(setup: FoldingSetup, n_modes: int = 6) -> FlatBuckling:
     miura = float(V @ K0 @ V / -(V @ Ks @ V))
     return FlatBuckling(load_factor=lam, miura_overlap=overlap,
                         modes=modes.reshape(order.size, -1, 3), miura_load=miura)
+
+
+def _aligned_rms(P: Array, Q: Array) -> Array:
+    """RMS distance [m] between the point set P (n, 3) and each set Q (..., n, 3) after
+    the best rotation and translation of P onto Q (Kabsch: SVD of the cross-covariance,
+    no reflection)."""
+    P = P - P.mean(axis=0)
+    Q = Q - Q.mean(axis=-2, keepdims=True)
+    U, _, Vt = np.linalg.svd(np.einsum("ni,...nj->...ij", P, Q))
+    D = np.ones(U.shape[:-1])
+    D[..., 2] = np.sign(np.linalg.det(U @ Vt))
+    R = (U * D[..., None, :]) @ Vt
+    return np.sqrt(np.mean(np.sum((np.einsum("ni,...ij->...nj", P, R) - Q) ** 2, -1), -1))
+
+
+def miura_misfit(mesh: StackMesh, x: Array, layer: int = 0) -> float:
+    """How far a layer is from a rigidly folded Miura sheet: the RMS distance of its
+    lattice vertices from the nearest rigid Miura state (any fold angle, any rigid
+    placement; ``MiuraCell.vertices``), divided by the panel edge a [-].  0 for rigid
+    folding; an elastic path with a large misfit folds the sheet in another mode
+    (panel bending)."""
+    from scipy.optimize import minimize_scalar
+
+    cell = mesh.stack.cell
+    ij = mesh.layer_vertex_ij[layer]
+    P = x[mesh.layer_vertex_nodes[layer]]
+    n_i, n_j = (int(v) for v in ij.max(axis=0))
+
+    def rms(th: ArrayLike) -> Array:
+        return _aligned_rms(P, cell.vertices(th, n_i, n_j)[..., ij[:, 0], ij[:, 1], :])
+
+    grid = np.linspace(0.0, np.deg2rad(89.0), 90)  # bracket first: rms(theta) is not convex
+    r = rms(grid)
+    k = int(np.argmin(r))
+    lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
+    best = minimize_scalar(lambda t: float(rms(t)), bounds=(lo, hi), method="bounded",
+                           options=dict(xatol=1e-7))
+    return float(min(best.fun, r[k]) / cell.a)

@@ -234,6 +234,12 @@ class FoldingPathsParams(AssemblyParams):
     supports: str = param("edge", "three support nodes", choices=("edge", "spread"))
     perturb: str = param("edges_bottom", "perturbation nodes",
                          choices=("edges_both", "edges_bottom", "centre_both", "centre_bottom"))
+    beta0_90: float = param(np.deg2rad(88.0), "start of the eta = 90 deg paths: the flat "
+                            "sway state at this link angle (exact and stress-free)",
+                            angle=True, lo=0, hi=90, lo_open=True, hi_open=True)
+    lam0_90: float = param(0.05, "initial load factor of the eta = 90 deg paths", lo=0.0,
+                           lo_open=True)
+    n_steps_90: int = param(600, "MGDCM increments of the eta = 90 deg paths", lo=1)
 
 
 class FoldingPaths:
@@ -245,32 +251,37 @@ class FoldingPaths:
         from ..kinematics import classify
         from ..stack import Stack
         from . import figures
-        from .folding import flat_buckling, fold_path, folding_setup
+        from .folding import flat_buckling, fold_path, folding_setup, miura_misfit
 
         t0 = time.perf_counter()
         cell = MiuraCell(p.a, p.b, p.gamma)
         n_steps = min(p.n_steps, 40) if ctx.quick else p.n_steps
         sheet0 = Material(p.E1, p.nu, p.t1)
         link0 = Material(p.E2, p.nu, p.t)
-        runs = []
-        for eta in p.etas:
+        n_steps_90 = min(p.n_steps_90, 450) if ctx.quick else p.n_steps_90
+
+        def path(eta: float, f: float = 1.0):
             st = Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t))
-            setup = folding_setup(st, sheet=sheet0, link=link0, supports=p.supports,
-                                  perturb=p.perturb, theta0=p.theta0)
-            fp = fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
-            runs.append((f"eta={np.rad2deg(eta):g}", float(eta), 1.0, fp))
-        e90 = [e for e in p.etas if abs(e - np.pi / 2) < 1e-9]
-        if e90:
-            st = Stack.basic_assembly(cell, Link(np.pi / 2, p.d, p.w, p.t))
-            for f in (p.E_factors[::2] if ctx.quick else p.E_factors):
-                if f == 1.0:
-                    continue
-                sm = sheet0.scaled(f) if p.E_scaled in ("sheets", "both") else sheet0
-                lm = link0.scaled(f) if p.E_scaled in ("links", "both") else link0
+            sm = sheet0.scaled(f) if p.E_scaled in ("sheets", "both") else sheet0
+            lm = link0.scaled(f) if p.E_scaled in ("links", "both") else link0
+            if abs(eta - np.pi / 2) < 1e-9:
+                # double branch: start flat on the sway branch (rigid, stress-free); its
+                # sway-to-fold snap-back needs smaller steps than lam0 = 0.2 (with 0.2 the
+                # path after the snap depends on the step: docs/mechanics.md)
                 setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
-                                      perturb=p.perturb, theta0=p.theta0)
-                fp = fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
-                runs.append((f"eta=90,E={f:g}E0", np.pi / 2, f, fp))
+                                      perturb=p.perturb, beta0=p.beta0_90)
+                return fold_path(setup, n_steps=n_steps_90, lam0=p.lam0_90,
+                                 theta_max=p.theta_max)
+            setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
+                                  perturb=p.perturb, theta0=p.theta0)
+            return fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
+
+        runs = [(f"eta={np.rad2deg(eta):g}", float(eta), 1.0, path(float(eta)))
+                for eta in p.etas]
+        if any(abs(e - np.pi / 2) < 1e-9 for e in p.etas):
+            for f in (p.E_factors[::2] if ctx.quick else p.E_factors):
+                if f != 1.0:
+                    runs.append((f"eta=90,E={f:g}E0", np.pi / 2, f, path(np.pi / 2, f)))
         n = max(len(r[3].theta) for r in runs)
 
         def pad(a):
@@ -312,13 +323,23 @@ class FoldingPaths:
             dev = np.abs(fp.beta - fp.beta_rigid)[before]
             summary[f"{key}_locking_angle_deg"] = float(np.rad2deg(lock))
             summary[f"{key}_max_beta_dev_deg"] = float(np.rad2deg(dev.max()))
+            # is the bottom sheet still a rigid Miura? (12 increments before locking)
+            if abs(eta - np.pi / 2) > 1e-9:
+                ks = np.unique(np.linspace(0, np.flatnonzero(before)[-1], 12).astype(int))
+                summary[f"{key}_max_miura_misfit"] = max(
+                    miura_misfit(fp.mesh, fp.path.x[k]) for k in ks)
             summary[f"{key}_theta_end_deg"] = float(np.rad2deg(fp.theta[-1]))
             summary[f"{key}_converged"] = bool(fp.path.converged)
             summary[f"{key}_increments"] = fp.path.n_increments
             summary[f"{key}_wall_s"] = fp.path.wall_s
             if abs(eta - np.pi / 2) < 1e-9:
-                summary[f"{key}_corner_deg"] = float(np.rad2deg(
-                    np.max(np.minimum(fp.theta, np.abs(fp.beta)))))
+                tr = fp.transition()
+                summary[f"{key}_transition_theta_deg"] = (None if tr is None else
+                                                          float(np.rad2deg(tr[0])))
+                summary[f"{key}_transition_force_N"] = None if tr is None else tr[1]
+                k_tr = None if tr is None else int(np.flatnonzero(fp.lam == tr[1])[0])
+                summary[f"{key}_miura_misfit_at_transition"] = (
+                    None if k_tr is None else miura_misfit(fp.mesh, fp.path.x[k_tr]))
         # why the exactly flat start fails (docs/mechanics.md): linear buckling of the
         # flat assembly under the folding load, against the pure Miura folding field
         for eta in p.etas:
@@ -330,6 +351,15 @@ class FoldingPaths:
             summary[f"{key}_flat_mode_miura_overlap"] = fb.miura_overlap[:3].tolist()
             double = abs(eta - np.pi / 2) < 1e-9  # rigid velocity undefined at the branch point
             summary[f"{key}_flat_miura_load_N"] = None if double else fb.miura_load
+        e_runs = sorted((f, summary[name.replace("=", "").replace(",", "_")
+                                    + "_transition_theta_deg"])
+                        for name, eta, f, _ in runs if abs(eta - np.pi / 2) < 1e-9)
+        if e_runs:
+            summary["eta90_E_factors"] = [f for f, _ in e_runs]
+            summary["eta90_transition_theta_by_E_deg"] = [t for _, t in e_runs]
+            ts = [t for _, t in e_runs]
+            falls = None not in ts and bool(np.all(np.diff(ts) < 0))
+            summary["eta90_transition_trend_with_E"] = "decreasing" if falls else "not decreasing"
         figs = {"folding_paths": figures.folding_paths(ds),
                 "load_displacement": figures.load_displacement(ds)}
         return PipelineResult(dataset=ds, summary=summary, figures=figs)

@@ -90,7 +90,14 @@ def test_folding_paths_case_quick(tmp_path):
     run = run_case("cases/folding_paths.toml", out=tmp_path, quick=True, progress=False)
     s = json.loads((run / "summary.json").read_text())
     assert s["eta60_converged"] and s["eta60_max_beta_dev_deg"] < 10.0
-    assert s["eta90_corner_deg"] < 3.0
+    # eta = 90 deg from the flat sway state: the sway-to-fold limit point moves towards
+    # the rigid corner (theta = 0) as the sheets stiffen (paper, Fig. FoldingPaths(c, i));
+    # full run: 43.2, 39.9, 38.3, 35.5, 33.6 deg for 0.5, 0.8, 1, 1.5, 2 E0
+    # the sheets do not stay rigid Miura sheets (full run: misfit 0.13 a for eta = 60 deg)
+    assert 0.0 < s["eta60_max_miura_misfit"] < 0.5
+    th = s["eta90_transition_theta_by_E_deg"]
+    assert s["eta90_E_factors"] == [0.5, 1.0, 2.0] and None not in th
+    assert th[0] > th[1] + 2.0 > th[2] + 4.0
     # the flat-state diagnosis: the Miura field is far above the first buckling load
     assert s["eta60_flat_miura_load_N"] > 3.0 * s["eta60_flat_buckling_N"][0] > 0
     assert s["eta90_flat_miura_load_N"] is None  # rigid velocity undefined at the branch point
