@@ -30,7 +30,19 @@ CLAIMS: list[Claim] = [
     Claim(id="mechanics.K_max", text="highest K_xy among the polar plots 1.1e5 N/m",
           where="Sec. Directional stiffness", case="stiffness", key="K_xy_max_N_per_m",
           paper_value=1.1e5, rel_tol=0.3, unit="N/m", reproducible=False,
-          reason="our sweep peaks at 2.3e4 N/m, about 5x lower, for the same reasons as K*",
+          reason="our sweep peaks at 2.3e4 N/m, but inside eta = 91-149 deg, where theta = 45 "
+                 "deg is past the self-locking angle (an interpenetrating, unreachable "
+                 "state); over reachable states the highest is 1.06e4 N/m, 10x lower, for "
+                 "the same reasons as K*",
+          figure="polar_stiffness.png", paper_figure="Fig. Stiffness(b)"),
+    Claim(id="mechanics.K_star_ratio", text="the isotropic stiffness is reasonably high "
+          "against the highest K_xy: 6.9e4 / 1.1e5 = 0.63",
+          where="Sec. Directional stiffness", case="stiffness",
+          key="K_star_over_K_xy_max_reachable", paper_value=6.9e4 / 1.1e5, rel_tol=0.2,
+          reproducible=True,
+          reason="the scale-free part of the K* claim: 6.06e3 / 1.06e4 = 0.57 over reachable "
+                 "states (theta no larger than the locking angle), 9 % below the paper's "
+                 "ratio, while both magnitudes are about 10x below the paper's",
           figure="polar_stiffness.png", paper_figure="Fig. Stiffness(b)"),
     Claim(id="mechanics.exponent_d", text="K* scales as d^-1", where="Sec. Directional stiffness",
           case="stiffness", key="exponent_d", paper_value=-1.0, abs_tol=0.2,

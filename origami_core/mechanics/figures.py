@@ -18,6 +18,10 @@ def stiffness_vs_eta(ds, eta_star: float, K_star: float):
     for k, c in (("K_x", "C0"), ("K_y", "C1"), ("K_z", "C2")):
         ax.semilogy(ds.eta, ds[k], c, label=k)
     ax.plot(np.rad2deg(eta_star), K_star, "ko", label=f"eta* = {np.rad2deg(eta_star):.1f} deg")
+    if "reachable" in ds and not bool(ds.reachable.all()):
+        out = ~ds.reachable.values  # past the self-locking angle: interpenetrating states
+        ax.fill_between(ds.eta, 0, 1, where=out, color="0.85", transform=ax.get_xaxis_transform(),
+                        label="theta past the locking angle")
     ax.set(xlabel="link orientation eta [deg]", ylabel="stiffness [N/m]",
            title=f"Locked basic assembly, theta = {ds.attrs.get('theta_deg', 0):.0f} deg")
     ax.legend()

@@ -68,6 +68,7 @@ class Stiffness:
     Params = StiffnessParams
 
     def run(self, p: StiffnessParams, ctx: RunContext) -> PipelineResult:
+        from ..kinematics import locking_angle_grid
         from . import figures
         from .stiffness import eta_sweep, isotropic_point, polar_stiffness
 
@@ -138,11 +139,19 @@ class Stiffness:
                 for v, kk in zip(vals, ks, strict=True):
                     sens_rows.append((f"scale_{name}", f"{v:g}", np.nan, kk))
 
+        # a self-locking design cannot deploy past its locking angle: at a larger theta
+        # the rigid state interpenetrates (no contact model), so such points are flagged
+        lock = locking_angle_grid(cell, eta, p.d)
+        reach = p.theta <= lock + 1e-12
         ds = xr.Dataset(
             {
                 "K_x": ("eta", K[:, 0], dict(units="N/m", long_name="stiffness along x")),
                 "K_y": ("eta", K[:, 1], dict(units="N/m", long_name="stiffness along y")),
                 "K_z": ("eta", K[:, 2], dict(units="N/m", long_name="stiffness along z")),
+                "locking_angle": ("eta", np.rad2deg(lock), dict(
+                    units="deg", long_name="self-locking angle (90: flat-foldable)")),
+                "reachable": ("eta", reach, dict(
+                    long_name="theta <= locking angle (else the rigid state interpenetrates)")),
                 "compliance": (("eta", "axis", "load"), C,
                                dict(units="m/N", long_name="mean top-node displacement per N")),
                 "K_xy": (("eta_polar", "phi"), Kxy,
@@ -181,6 +190,11 @@ class Stiffness:
             "eta_star_coarse_deg": float(np.rad2deg(ip.eta)),
             "eta_crossings_deg": np.rad2deg(ip.crossings).tolist(),
             "K_xy_max_N_per_m": float(np.nanmax(Kxy_all)),
+            "K_xy_max_reachable_N_per_m": float(np.nanmax(Kxy_all[reach])),
+            "K_star_over_K_xy_max_reachable": float(K_star / np.nanmax(Kxy_all[reach])),
+            "eta_unreachable_deg": [float(np.rad2deg(eta[~reach].min())),
+                                    float(np.rad2deg(eta[~reach].max()))] if (~reach).any()
+            else None,
             "K_z_min_N_per_m": float(K[:, 2].min()),
             "Kz_over_Kxy_min": float(np.min(K[:, 2] / K[:, :2].max(axis=1))),
             "coupling_at_eta_star": float(coupling),

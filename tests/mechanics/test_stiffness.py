@@ -81,6 +81,13 @@ def test_stiffness_case_quick(tmp_path):
     assert abs(s["K_star_N_per_m"] / 6.06e3 - 1) < 0.05
     assert s["coupling_at_eta_star"] < 1e-9
     assert (run / "figures" / "polar_stiffness.png").exists()
+    # theta = 45 deg is past the locking angle for eta in (90, ~150) deg (locking angle
+    # 0.26 deg at 90.001 deg, 35.3 at 120, 45.0 at 150): those states are flagged
+    lo, hi = s["eta_unreachable_deg"]
+    assert 90.0 < lo <= 95.0 and 145.0 <= hi < 150.0
+    assert s["K_xy_max_reachable_N_per_m"] < s["K_xy_max_N_per_m"]
+    # the scale-free part of the K* claim (paper 6.9e4 / 1.1e5 = 0.63; full run 0.57)
+    assert abs(s["K_star_over_K_xy_max_reachable"] / (6.9e4 / 1.1e5) - 1) < 0.2
 
 
 def test_folding_paths_case_quick(tmp_path):
