@@ -70,7 +70,13 @@ class Stiffness:
     def run(self, p: StiffnessParams, ctx: RunContext) -> PipelineResult:
         from ..kinematics import locking_angle_grid
         from . import figures
-        from .stiffness import eta_sweep, isotropic_point, polar_stiffness
+        from .stiffness import (
+            ENERGY_GROUPS,
+            energy_shares,
+            eta_sweep,
+            isotropic_point,
+            polar_stiffness,
+        )
 
         t0 = time.perf_counter()
         quick = ctx.quick
@@ -108,6 +114,10 @@ class Stiffness:
         Kxy = polar_stiffness(Cp, phi)
         Kxy_all = polar_stiffness(C, phi)
         coupling = abs(0.5 * (C_star[0, 1] + C_star[1, 0])) / np.sqrt(C_star[0, 0] * C_star[1, 1])
+        # where the strain energy goes at eta* (why the K* exponents differ from the paper's)
+        shares = {ax: energy_shares(cell, Link(eta_star, p.d, p.w, p.t), p.theta, i,
+                                    link_material=lmat(p.t), **base)
+                  for i, ax in enumerate("xy")}
 
         gammas = np.array(p.gammas[::3] if quick else p.gammas)
         gs = [star(cell_=MiuraCell(p.a, p.b, float(g))) for g in gammas]
@@ -198,6 +208,11 @@ class Stiffness:
             "K_z_min_N_per_m": float(K[:, 2].min()),
             "Kz_over_Kxy_min": float(np.min(K[:, 2] / K[:, :2].max(axis=1))),
             "coupling_at_eta_star": float(coupling),
+            "energy_shares_at_eta_star": {ax: {g: sh[g] for g in ENERGY_GROUPS}
+                                          for ax, sh in shares.items()},
+            "sheet_bending_share_at_eta_star": float(np.mean(
+                [sh["bending_link_panels"] + sh["bending_plain_panels"]
+                 for sh in shares.values()])),
             "paper_eta_star_deg": PAPER_ETA_STAR_DEG,
             "paper_K_star_N_per_m": PAPER_K_STAR,
             "K_star_over_paper": float(K_star / PAPER_K_STAR),

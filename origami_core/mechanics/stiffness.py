@@ -39,11 +39,12 @@ from ..geometry import Link, MiuraCell, check_theta
 from ..stack import Stack
 from .materials import MYLAR, PAPERBOARD, Material
 from .mesh import StackMesh, mesh_stack
-from .model import HINGE_FOLD
+from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK
 from .solvers import factorize
 
 __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS",
-           "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup"]
+           "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup",
+           "locked_response", "energy_shares", "ENERGY_GROUPS"]
 
 Array = NDArray[np.float64]
 
@@ -141,9 +142,12 @@ def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float
     return ~fixed.ravel(), k, np.asarray(mesh.layer_vertex_nodes[top])
 
 
-def locked_compliance(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
-                      lock_factor: float = DEFAULTS["lock_factor"]) -> Array:
-    """Compliance matrix (3, 3) [m/N] of the loaded top-layer nodes (see LockedStiffness)."""
+def locked_response(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
+                    lock_factor: float = DEFAULTS["lock_factor"]):
+    """Linear response of the locked stack to a total force of 1 N on the top-layer
+    nodes along x, y and z: ``(C, u, model)`` with the compliance ``C`` (3, 3) [m/N]
+    (see LockedStiffness), the displacements ``u`` (n_dof, 3) [m] of the three load
+    cases and the model with the locked hinge stiffnesses."""
     free, k, nodes = locked_setup(mesh, supports, locks, lock_factor)
     model = mesh.model.with_hinge_stiffness(k)
     lu = factorize(model.stiffness(free), "locked stiffness")
@@ -154,7 +158,62 @@ def locked_compliance(mesh: StackMesh, supports: str = "axis", locks: str = "a_l
     u = np.zeros((n, 3))
     u[free] = lu.solve(F[free])
     disp = u.reshape(-1, 3, 3)[nodes]  # (n_nodes, component, load case)
-    return disp.mean(axis=0)
+    return disp.mean(axis=0), u, model
+
+
+def locked_compliance(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
+                      lock_factor: float = DEFAULTS["lock_factor"]) -> Array:
+    """Compliance matrix (3, 3) [m/N] of the loaded top-layer nodes (see LockedStiffness)."""
+    return locked_response(mesh, supports, locks, lock_factor)[0]
+
+
+ENERGY_GROUPS = ("link_bars", "sheet_bars", "link_bending", "link_hinges",
+                 "bending_link_panels", "bending_plain_panels", "sheet_folds", "locks")
+
+
+def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
+                  supports: str = DEFAULTS["supports"], locks: str = DEFAULTS["locks"],
+                  lock_factor: float = DEFAULTS["lock_factor"],
+                  u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
+                  sheet: Material = PAPERBOARD, link_material: Material | None = None
+                  ) -> dict[str, float]:
+    """Where the strain energy of the locked stack goes under an in-plane or axial load.
+
+    Shares (summing to 1) of the linear strain energy, load along ``axis`` (0, 1, 2 =
+    x, y, z), by element group (:data:`ENERGY_GROUPS`): bars inside links / all other
+    bars; bending hinges inside links / in the sheet panels that carry link nodes / in
+    the other panels; link-to-panel folding hinges; unlocked sheet creases; locked
+    creases.  ``"K"`` is 1 / (2 U) [N/m] for the 1 N load, equal to the stiffness
+    K_axis (energy route: a check of the compliance).
+    """
+    if axis not in (0, 1, 2):
+        raise ValueError(f"axis = {axis} must be 0, 1 or 2")
+    mat = link_material or Material(MYLAR.E, MYLAR.nu, link.t)
+    mesh = mesh_stack(Stack.basic_assembly(cell, link, u=tuple(u), v=v), float(theta),
+                      sheet=sheet, link=mat, check_contact=False)
+    _, U, model = locked_response(mesh, supports, locks, lock_factor)
+    dL, dphi = model.element_rates(model.X0, U[:, axis].reshape(-1, 3))
+    e_bar = 0.5 * model.k_bar * dL**2
+    e_hinge = 0.5 * model.k_hinge * dphi**2
+    first_link = int(mesh.link_nodes.min())
+    in_link_bar = (model.bars >= first_link).all(axis=1)
+    hl = model.hinges >= first_link
+    kind = model.hinge_kind
+    bend = kind == HINGE_BEND
+    locked = model.k_hinge > mesh.model.k_hinge * (1 + 1e-12)
+    groups = {
+        "link_bars": e_bar[in_link_bar].sum(), "sheet_bars": e_bar[~in_link_bar].sum(),
+        "link_bending": e_hinge[bend & hl.all(axis=1)].sum(),
+        "link_hinges": e_hinge[kind == HINGE_LINK].sum(),
+        "bending_link_panels": e_hinge[bend & hl.any(axis=1) & ~hl.all(axis=1)].sum(),
+        "bending_plain_panels": e_hinge[bend & ~hl.any(axis=1)].sum(),
+        "sheet_folds": e_hinge[(kind == HINGE_FOLD) & ~locked].sum(),
+        "locks": e_hinge[(kind == HINGE_FOLD) & locked].sum(),
+    }
+    total = float(sum(groups.values()))
+    out = {g: float(e / total) for g, e in groups.items()}
+    out["K"] = 1.0 / (2.0 * total)
+    return out
 
 
 def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
