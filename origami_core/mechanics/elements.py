@@ -49,7 +49,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["bar_lengths", "dihedral_angles", "dihedral_blocks", "hinge_spring_tangent",
+__all__ = ["bar_lengths", "dihedral_angles", "dihedral_blocks", "hinge_spring_tangent", "HingeWork",
            "wrap_to_pi", "HINGE_BLOCKS", "TANGENT_BLOCKS"]
 
 Array = NDArray[np.float64]
@@ -159,9 +159,10 @@ _TP = np.array([p for p, _ in TANGENT_BLOCKS])
 _TQ = np.array([q for _, q in TANGENT_BLOCKS])
 
 
-def _cross(u: Array, v: Array) -> Array:
-    """Cross products of (3, n) arrays."""
-    out = np.empty_like(u)
+def _cross(u: Array, v: Array, out: Array | None = None) -> Array:
+    """Cross products of (3, ...) arrays (components on axis 0)."""
+    if out is None:
+        out = np.empty(np.broadcast_shapes(u.shape, v.shape))
     np.subtract(u[1] * v[2], u[2] * v[1], out=out[0])
     np.subtract(u[2] * v[0], u[0] * v[2], out=out[1])
     np.subtract(u[0] * v[1], u[1] * v[0], out=out[2])
@@ -174,61 +175,190 @@ def _o(u: Array, v: Array) -> Array:
 
 
 def hinge_spring_tangent(xT: Array, hinges: IntArray, k: Array, phi0: Array,
-                         geometric: bool = True) -> tuple[Array, Array, Array, Array]:
+                         geometric: bool = True, work: HingeWork | None = None
+                         ) -> tuple[Array, Array, Array, Array]:
     """Rotational springs ``k/2 wrap(phi - phi0)^2``: moment, force and tangent blocks.
 
     Component-major layout as :func:`dihedral_blocks`.  Returns ``phi`` (n,) [rad],
     ``grad`` (12, n) [1/m], the moments ``s = k wrap(phi - phi0)`` (n,) [N m] and the
     ten tangent node blocks (10, 3, 3, n) [N/m]: ``k g_p g_q^T + s H_pq`` for the
     nine :data:`HINGE_BLOCKS` and, last, the wing-wing block ``k g_i g_l^T``.
+
+    With ``geometric`` the blocks are 17 outer products of per-hinge vectors combined
+    by a constant matrix (:data:`_TERM_MAP`, one BLAS matrix product; see
+    :func:`_tangent_vectors`).  ``work`` (a :class:`HingeWork` for n hinges) holds the
+    buffers, reused between calls: the returned blocks then live in ``work`` and are
+    overwritten by the next call with the same ``work``.
     """
     geo = _Geometry(xT, hinges)
     phi, grad = geo.angle(), geo.gradient()
     s = k * wrap_to_pi(phi - phi0)
-    g = (np.sqrt(k) * grad).reshape(4, 3, -1)
-    out = g[_TP][:, :, None] * g[_TQ][:, None, :]
-    if geometric:
-        geo.hessian(scale=s, out=out[:9])
-    return phi, grad, s, out
+    if not geometric:  # material part only: the ten outer products of the node gradients
+        g = (np.sqrt(k) * grad).reshape(4, 3, -1)
+        return phi, grad, s, g[_TP][:, :, None] * g[_TQ][:, None, :]
+    if work is None:
+        work = HingeWork(phi.size)
+    _tangent_vectors(geo, k, s, work.vec)
+    np.take(work.vec, _TERM_L, axis=0, out=work.left)
+    np.take(work.vec, _TERM_R, axis=0, out=work.right)
+    np.multiply(work.left[:, :, None], work.right[:, None, :], out=work.outer)
+    np.matmul(_TERM_MAP, work.outer.reshape(_TERM_MAP.shape[1], -1),
+              out=work.blocks.reshape(10, -1))
+    return phi, grad, s, work.blocks
+
+
+class HingeWork:
+    """Reusable buffers of :func:`hinge_spring_tangent` for ``n`` hinges (2.7 kB per hinge).
+
+    ``blocks``: an optional (10, 3, 3, n) C-contiguous array for the tangent blocks (e.g. a
+    view of a larger buffer).  Reusing buffers avoids allocating large temporaries per
+    call, which on Linux costs fresh pages (about 1 ms per call for 1,160 hinges).
+    """
+
+    def __init__(self, n: int, blocks: Array | None = None) -> None:
+        self.n = n
+        self.vec = np.empty((15, 3, n))
+        self.left = np.empty((_TERM_L.size, 3, n))
+        self.right = np.empty((_TERM_L.size, 3, n))
+        self.outer = np.empty((_TERM_L.size, 3, 3, n))
+        if blocks is None:
+            blocks = np.empty((10, 3, 3, n))
+        if blocks.shape != (10, 3, 3, n) or not blocks.flags.c_contiguous:
+            raise ValueError(f"blocks must be a C-contiguous (10, 3, 3, {n}) array")
+        self.blocks = blocks
+
+
+# The hinge spring tangent in the edge vectors (a, b, c): K_ee' = k g_e g_e'^T + s H_ee'
+# (g_a, g_b, g_c and H from the module docstring; H_ac = 0).  Every term is an outer
+# product with m or n on one side (g_a || m, g_c || n, g_b = -(A g_a + B g_c)):
+#   K_aa = m Xaa^T + U m^T                 K_ab = m Xab^T - V m^T     K_ac = m Xac^T
+#   K_bb = m Y1^T + n Y2^T + A V m^T - B Z n^T
+#   K_cb = n Xcb^T + Z n^T                 K_cc = n Xcc^T - W n^T
+# with U = s|b|/|m|^4 (m x b), V = s|b|/|m|^4 (m x a), W = s|b|/|n|^4 (n x b),
+# Z = s|b|/|n|^4 (n x c), km = k|b|/|m|^2, kn = k|b|/|n|^2, sm = s/(|m|^2 |b|),
+# sn = s/(|n|^2 |b|), dA = s (a - 2 A b)/|b|^2, dB = s (c - 2 B b)/|b|^2:
+#   Xaa = U + km g_a, Xab = km g_b + sm b - V, Xac = km g_c, Xcc = kn g_c - W,
+#   Xcb = kn g_b + sn b + Z, Y1 = -A km g_b - |b|/|m|^2 dA - A sm b + A V,
+#   Y2 = -B kn g_b - |b|/|n|^2 dB - B sn b - B Z.
+# The node blocks follow from (a, b, c) = (x_i - x_j, x_k - x_j, x_k - x_l):
+#   ii = aa, ij = -(aa + ab), ik = ab + ac, jj = aa + ab + ba + bb,
+#   jk = -(ab + ac + bb + bc), jl = ac + bc, kk = bb + bc + cb + cc, kl = -(bc + cc),
+#   ll = cc, il = -ac      (ba = ab^T, bc = cb^T).
+# vector slots of _tangent_vectors (pairs computed together are adjacent)
+_M, _N, _U, _V, _W, _Z, _XAA, _XCC, _XAB, _XCB, _Y1, _Y2, _AV, _BZ, _XAC = range(15)
+_EDGE = ("aa", "ab", "ba", "ac", "bb", "bc", "cb", "cc")
+_NODE_OF_EDGE = np.array([  # node block (TANGENT_BLOCKS order) <- edge blocks (_EDGE order)
+    [1, 0, 0, 0, 0, 0, 0, 0],     # ii
+    [-1, -1, 0, 0, 0, 0, 0, 0],   # ij
+    [0, 1, 0, 1, 0, 0, 0, 0],     # ik
+    [1, 1, 1, 0, 1, 0, 0, 0],     # jj
+    [0, -1, 0, -1, -1, -1, 0, 0],  # jk
+    [0, 0, 0, 1, 0, 1, 0, 0],     # jl
+    [0, 0, 0, 0, 1, 1, 1, 1],     # kk
+    [0, 0, 0, 0, 0, -1, 0, -1],   # kl
+    [0, 0, 0, 0, 0, 0, 0, 1],     # ll
+    [0, 0, 0, -1, 0, 0, 0, 0]], dtype=float)  # il
+_TERMS = (  # (edge block, left vector, right vector, sign): K_e += sign left right^T
+    ("aa", _M, _XAA, 1), ("aa", _U, _M, 1),
+    ("ab", _M, _XAB, 1), ("ab", _V, _M, -1),
+    ("ba", _XAB, _M, 1), ("ba", _M, _V, -1),
+    ("ac", _M, _XAC, 1),
+    ("bb", _M, _Y1, 1), ("bb", _N, _Y2, 1), ("bb", _AV, _M, 1), ("bb", _BZ, _N, -1),
+    ("bc", _XCB, _N, 1), ("bc", _N, _Z, 1),
+    ("cb", _N, _XCB, 1), ("cb", _Z, _N, 1),
+    ("cc", _N, _XCC, 1), ("cc", _W, _N, -1))
+_TERM_L = np.array([t[1] for t in _TERMS])
+_TERM_R = np.array([t[2] for t in _TERMS])
+_TERM_MAP = np.ascontiguousarray(np.stack(
+    [_NODE_OF_EDGE[:, _EDGE.index(e)] * sign for e, _, _, sign in _TERMS], axis=1))
+
+
+def _tangent_vectors(geo: _Geometry, k: Array, s: Array, out: Array) -> None:
+    """The 15 per-hinge vectors (15, 3, n) of the tangent's outer products (slots above).
+
+    Pairs of the same form (m- and n-side) are computed as stacked (3, 2, n) arrays.
+    """
+    v = out.transpose(1, 0, 2)  # (3, 15, n) view, component first
+    b, AB, G = geo.b, np.stack([geo.A, geo.B]), geo.G
+    r = geo.lb / geo.sq  # (|b|/|m|^2, |b|/|n|^2)
+    kr = k * r  # (km, kn)
+    ss = s / (geo.sq * geo.lb)  # (sm, sn)
+    q = s * r / geo.sq  # s|b|/|m|^4, s|b|/|n|^4
+    gb = -(geo.A * geo.ga + geo.B * geo.gc)
+    v[:, _M:_N + 1] = geo.MN
+    # U, V, W, Z = q (m x b, m x a, n x b, n x c)
+    _cross(geo.MN[:, [0, 0, 1, 1]], geo.D[:, [1, 0, 1, 2]], out=v[:, _U:_Z + 1])
+    v[:, _U:_Z + 1] *= q[[0, 0, 1, 1]]
+    # Xaa = U + km g_a, Xcc = kn g_c - W
+    np.multiply(kr, G, out=v[:, _XAA:_XCC + 1])
+    out[_XAA] += out[_U]
+    out[_XCC] -= out[_W]
+    # Xab = km g_b + sm b - V, Xcb = kn g_b + sn b + Z
+    np.multiply(kr, gb[:, None], out=v[:, _XAB:_XCB + 1])
+    v[:, _XAB:_XCB + 1] += ss * b[:, None]
+    out[_XAB] -= out[_V]
+    out[_XCB] += out[_Z]
+    np.multiply(geo.A, out[_V], out=out[_AV])
+    np.multiply(geo.B, out[_Z], out=out[_BZ])
+    np.multiply(kr[0], geo.gc, out=out[_XAC])
+    # Y1 = A V - A km g_b - |b|/|m|^2 dA - A sm b,  Y2 = -B kn g_b - |b|/|n|^2 dB - B sn b - B Z
+    dAB = (geo.D[:, 0::2] - (2.0 * AB) * b[:, None]) * (r * (s / geo.bb))
+    Y = v[:, _Y1:_Y2 + 1]
+    np.multiply(-(AB * kr), gb[:, None], out=Y)
+    Y -= dAB
+    Y -= (AB * ss) * b[:, None]
+    out[_Y1] += out[_AV]
+    out[_Y2] -= out[_BZ]
 
 
 class _Geometry:
-    """Edge vectors, normals and the derivative pieces of a batch of hinges (3, n) arrays."""
+    """Edge vectors, normals and the derivative pieces of a batch of hinges.
 
-    def __init__(self, xT: Array, hinges: IntArray) -> None:
-        xj = xT[:, hinges[:, 1]]
-        xk = xT[:, hinges[:, 2]]
-        self.a = a = xT[:, hinges[:, 0]] - xj
-        self.b = b = xk - xj
-        self.c = c = xk - xT[:, hinges[:, 3]]
-        self.m = m = _cross(a, b)
-        self.n = n = _cross(b, c)
-        self.mm = mm = np.einsum("ij,ij->j", m, m)
-        self.nn = nn = np.einsum("ij,ij->j", n, n)
-        self.bb = bb = np.einsum("ij,ij->j", b, b)
+    Stacked component-major arrays (the component on axis 0, the hinges on the last):
+    ``D`` (3, 3, n) = edges (a, b, c), ``MN`` (3, 2, n) = normals (m, n), ``sq`` (2, n) =
+    (|m|^2, |n|^2); ``a``, ``b``, ``c``, ``m``, ``n``, ``mm``, ``nn`` are views.
+    ``hT``: the hinges as a contiguous (4, n) array (optional, saves a transpose).
+    """
+
+    def __init__(self, xT: Array, hinges: IntArray, hT: IntArray | None = None) -> None:
+        if hT is None:
+            hT = np.ascontiguousarray(np.asarray(hinges).T)
+        X = xT[:, hT]  # (3, 4, n): x_i, x_j, x_k, x_l
+        self.D = D = np.empty((3, 3, hT.shape[1]))
+        np.subtract(X[:, 0], X[:, 1], out=D[:, 0])
+        np.subtract(X[:, 2], X[:, 1], out=D[:, 1])
+        np.subtract(X[:, 2], X[:, 3], out=D[:, 2])
+        self.a, self.b, self.c = D[:, 0], D[:, 1], D[:, 2]
+        self.MN = MN = _cross(D[:, 0:2], D[:, 1:3])  # (a x b, b x c)
+        self.m, self.n = MN[:, 0], MN[:, 1]
+        self.sq = sq = np.einsum("ijk,ijk->jk", MN, MN)
+        self.mm, self.nn = sq
+        self.bb = bb = np.einsum("ij,ij->j", self.b, self.b)
         self.lb = np.sqrt(bb)
-        bb2 = 1e-30 * bb**2
-        if (mm <= bb2).any() or (nn <= bb2).any():
+        if (sq <= 1e-30 * bb**2).any():
             raise ValueError("dihedral_angles: a wing node lies on its hinge axis "
                              "(degenerate triangle)")
 
     def angle(self) -> Array:
-        sin = np.einsum("ij,ij->j", _cross(self.m, self.n), self.b) / self.lb
+        # ((m x n) . b)/|b| = |b| (m . c), since m x n = (m . c) b
+        sin = self.lb * np.einsum("ij,ij->j", self.m, self.c)
         return np.mod(np.arctan2(sin, np.einsum("ij,ij->j", self.m, self.n)), 2.0 * np.pi)
 
     def gradient(self) -> Array:
-        self.ga = ga = (self.lb / self.mm) * self.m
-        self.gc = gc = (self.lb / self.nn) * self.n
-        self.A = A = np.einsum("ij,ij->j", self.a, self.b) / self.bb
-        self.B = B = np.einsum("ij,ij->j", self.c, self.b) / self.bb
-        grad = np.empty((12, ga.shape[1]))
-        grad[0:3] = ga
-        grad[9:12] = -gc
-        gb = -(A * ga + B * gc)
-        np.add(ga, gb, out=grad[3:6])
-        grad[3:6] *= -1.0
-        np.add(gb, gc, out=grad[6:9])
-        return grad
+        """d phi / d(x_i, x_j, x_k, x_l) (12, n): g_a, (A - 1) g_a + B g_c,
+        -A g_a + (1 - B) g_c, -g_c."""
+        self.G = G = self.MN * (self.lb / self.sq)  # (g_a, g_c)
+        self.ga, self.gc = ga, gc = G[:, 0], G[:, 1]
+        AB = np.einsum("ijk,ik->jk", self.D[:, 0::2], self.b) / self.bb
+        self.A, self.B = A, B = AB
+        grad = np.empty((4, 3, ga.shape[1]))
+        grad[0] = ga
+        np.negative(gc, out=grad[3])
+        np.multiply(A - 1.0, ga, out=grad[1])
+        grad[1] += B * gc
+        np.multiply(1.0 - B, gc, out=grad[2])
+        grad[2] -= A * ga
+        return grad.reshape(12, -1)
 
     def hessian(self, scale: Array | None = None, out: Array | None = None) -> Array:
         """Hessian node blocks (9, 3, 3, n), times ``scale`` and added to ``out`` if given."""

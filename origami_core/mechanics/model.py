@@ -24,14 +24,19 @@ the layout of the factorisation it uses (dense, banded or sparse LU).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
+from types import SimpleNamespace
 
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ..threads import blas_threads
 from .elements import (
     TANGENT_BLOCKS,
+    HingeWork,
     _Geometry,
     bar_lengths,
     dihedral_angles,
@@ -39,7 +44,8 @@ from .elements import (
     wrap_to_pi,
 )
 
-__all__ = ["BarHingeModel", "SparseAssembler", "HINGE_FOLD", "HINGE_BEND", "HINGE_LINK"]
+__all__ = ["BarHingeModel", "SparseAssembler", "HINGE_FOLD", "HINGE_BEND", "HINGE_LINK",
+           "held_blas"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -47,6 +53,26 @@ IntArray = NDArray[np.int64]
 HINGE_FOLD = 0  # folding hinge on a sheet crease
 HINGE_BEND = 1  # bending hinge inside a panel (sheet or link)
 HINGE_LINK = 2  # folding hinge between a link and a sheet panel
+
+_HELD = [0]  # depth of held_blas blocks (a BLAS thread limit is process-wide)
+
+
+@contextmanager
+def held_blas(n: int = 1) -> Iterator[None]:
+    """Limit BLAS to ``n`` threads unless an enclosing ``held_blas`` block already does.
+
+    threadpoolctl's limit costs 10-20 us per entry; a solver holds it once around a
+    whole path so that the assembly and factorisation calls inside cost nothing.
+    """
+    if _HELD[0]:
+        yield
+        return
+    _HELD[0] += 1
+    try:
+        with blas_threads(n):
+            yield
+    finally:
+        _HELD[0] -= 1
 
 
 class SparseAssembler:
@@ -102,6 +128,20 @@ class SparseAssembler:
         self.hinge_index = np.full(kh.size, self.nnz, dtype=np.int64)
         self.hinge_index[keep_h] = inv[int(keep_b.sum()):]
         self._csc = None
+        # one CSR map from the flat element buffer [hinge blocks (10, 3, 3, n_h), bar
+        # blocks h (3, 3, n_b)] to the data: a bar's h goes to its blocks (0,0), (1,1)
+        # with +1 and (0,1) with -1
+        nbe = 9 * bars.shape[0]
+        nhe = kh.size
+        col_b = np.tile(np.arange(nbe), 3) + nhe
+        val_b = np.repeat([1.0, 1.0, -1.0], nbe)
+        rows = np.concatenate([self.hinge_index, self.bar_index])
+        cols = np.concatenate([np.arange(nhe), col_b])
+        vals = np.concatenate([np.ones(nhe), val_b])
+        keep = rows < self.nnz
+        self.scatter = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])),
+                                     shape=(self.nnz, nhe + nbe))
+        self.scatter.sum_duplicates()
 
     def data(self, bar_blocks: Array, hinge_blocks: Array) -> Array:
         """Upper-triangle values (nnz,) from bar (3, 3, 3, n_b) and hinge (10, 3, 3, n_h) blocks."""
@@ -109,6 +149,10 @@ class SparseAssembler:
         out = np.bincount(self.hinge_index, hinge_blocks.reshape(-1), m).astype(float, copy=False)
         out += np.bincount(self.bar_index, bar_blocks.reshape(-1), m)
         return out[: self.nnz]
+
+    def data_flat(self, flat: Array) -> Array:
+        """Upper-triangle values (nnz,) from the flat element buffer (see ``scatter``)."""
+        return self.scatter @ flat
 
     def csc(self, data: Array) -> sp.csc_matrix:
         """The full symmetric matrix (n_free, n_free) as CSC from upper-triangle ``data``."""
@@ -162,8 +206,6 @@ class BarHingeModel:
             self.phi0 = dihedral_angles(self.X0, self.hinges)[0]
         self._bar_dofs = (3 * self.bars[:, :, None] + np.arange(3)).reshape(-1, 6)
         self._hinge_dofs = (3 * self.hinges[:, :, None] + np.arange(3)).reshape(-1, 12)
-        self._bar_dofs_T = np.ascontiguousarray(self._bar_dofs.T).ravel()
-        self._hinge_dofs_T = np.ascontiguousarray(self._hinge_dofs.T).ravel()
         self._assemblers: dict[bytes, SparseAssembler] = {}
 
     # ---------------------------------------------------------------- sizes
@@ -223,30 +265,82 @@ class BarHingeModel:
         component-major, with the elements along the contiguous last axis.
         """
         asm = self.assembler(free)
+        w = self._workspace()
+        nh = self.hinges.shape[0]
         xT = np.ascontiguousarray(x.T)
-        d = xT[:, self.bars[:, 1]] - xT[:, self.bars[:, 0]]
-        L = np.sqrt(np.sum(d * d, axis=0))
-        if np.any(L <= 0.0):
-            raise ValueError("bar_lengths: a bar has zero length (coincident nodes)")
-        e = d / L
-        sb = self.k_bar * (L - self.L0)
-        phi, gp, sh, hinge_blocks = hinge_spring_tangent(xT, self.hinges, self.k_hinge,
-                                                         self.phi0, geometric)
-        fb = sb * e
-        f = np.bincount(self._bar_dofs_T, np.concatenate([-fb, fb]).ravel(), self.n_dof)
-        f += np.bincount(self._hinge_dofs_T, (sh * gp).ravel(), self.n_dof)
-        # bar block h = k e e^T + (s / L)(I - e e^T), placed as [[h, -h], [-h, h]]
-        ee = e[:, None] * e[None]
-        bar_blocks = np.empty((3, 3, 3, L.size))
+        e, L, sb = self._bars(xT)
+        with held_blas(1):  # the hinge tangent's matrix product: one thread (module doc)
+            phi, gp, sh, hinge_blocks = hinge_spring_tangent(
+                xT, self.hinges, self.k_hinge, self.phi0, geometric, work=w.hinge)
+        if not geometric:
+            w.tangent[: 90 * nh] = hinge_blocks.ravel()
+        f = self._assemble_force(w, sh, gp, sb, e)
+        # bar block h = k e e^T + (s / L)(I - e e^T), placed as [[h, -h], [-h, h]] by the
+        # assembler's scatter map
+        h = w.tangent[90 * nh:].reshape(3, 3, -1)
         if geometric:
             sl = sb / L
-            np.multiply(self.k_bar - sl, ee, out=bar_blocks[0])
-            bar_blocks[0, [0, 1, 2], [0, 1, 2]] += sl
+            np.multiply(e[:, None] * e[None], self.k_bar - sl, out=h)
+            h[[0, 1, 2], [0, 1, 2]] += sl
         else:
-            np.multiply(self.k_bar, ee, out=bar_blocks[0])
-        bar_blocks[1] = bar_blocks[0]
-        np.negative(bar_blocks[0], out=bar_blocks[2])
-        return f, asm.data(bar_blocks, hinge_blocks), asm
+            np.multiply(e[:, None] * e[None], self.k_bar, out=h)
+        return f, asm.data_flat(w.tangent), asm
+
+    def force(self, x: Array) -> Array:
+        """Internal force grad U [N], flat (n_dof,), on the fast path of
+        :meth:`force_and_tangent_data` (no tangent; ``internal_force`` is the
+        element-function route of the same quantity)."""
+        xT = np.ascontiguousarray(x.T)
+        e, _, sb = self._bars(xT)
+        geo = _Geometry(xT, self.hinges)
+        phi = geo.angle()
+        gp = geo.gradient()
+        sh = self.k_hinge * wrap_to_pi(phi - self.phi0)
+        return self._assemble_force(self._workspace(), sh, gp, sb, e)
+
+    def _bars(self, xT: Array) -> tuple[Array, Array, Array]:
+        """Unit vectors (3, n_b), lengths [m] and axial forces [N] of the bars."""
+        d = xT[:, self.bars[:, 1]] - xT[:, self.bars[:, 0]]
+        L = np.sqrt(np.einsum("ij,ij->j", d, d))
+        if np.any(L <= 0.0):
+            raise ValueError("bar_lengths: a bar has zero length (coincident nodes)")
+        return d / L, L, self.k_bar * (L - self.L0)
+
+    def _assemble_force(self, w: SimpleNamespace, sh: Array, gp: Array, sb: Array,
+                        e: Array) -> Array:
+        """Nodal forces from hinge moments x gradients and bar forces along e (one
+        sparse gather)."""
+        nh = self.hinges.shape[0]
+        np.multiply(sh, gp, out=w.force[: 12 * nh].reshape(12, nh))
+        np.multiply(sb, e, out=w.force[12 * nh:].reshape(3, -1))
+        return self._force_map @ w.force
+
+    def _workspace(self) -> SimpleNamespace:
+        """Buffers reused by every assembly of this model (no large temporaries per call)."""
+        w = getattr(self, "_work", None)
+        if w is None:
+            nh, nb = self.hinges.shape[0], self.bars.shape[0]
+            tangent = np.empty(90 * nh + 9 * nb)
+            hinge = HingeWork(nh, blocks=tangent[: 90 * nh].reshape(10, 3, 3, nh))
+            w = self._work = SimpleNamespace(tangent=tangent, hinge=hinge,
+                                             force=np.empty(12 * nh + 3 * nb))
+        return w
+
+    @property
+    def _force_map(self) -> sp.csr_matrix:
+        """(n_dof, 12 n_h + 3 n_b) map of [moment x gradient (12, n_h), bar force s e
+        (3, n_b)] to nodal forces (-s e on a bar's first node, +s e on its second)."""
+        G = getattr(self, "_fmap", None)
+        if G is None:
+            nh, nb = self.hinges.shape[0], self.bars.shape[0]
+            rows = np.concatenate([self._hinge_dofs.T.ravel(),
+                                   (3 * self.bars[:, 0] + np.arange(3)[:, None]).ravel(),
+                                   (3 * self.bars[:, 1] + np.arange(3)[:, None]).ravel()])
+            cols = np.concatenate([np.arange(12 * nh), 12 * nh + np.tile(np.arange(3 * nb), 2)])
+            vals = np.concatenate([np.ones(12 * nh), -np.ones(3 * nb), np.ones(3 * nb)])
+            G = self._fmap = sp.csr_matrix((vals, (rows, cols)),
+                                           shape=(self.n_dof, 12 * nh + 3 * nb))
+        return G
 
     def geometric_stiffness(self, x: Array, free: NDArray[np.bool_], s_bar: Array,
                             s_hinge: Array) -> sp.csc_matrix:

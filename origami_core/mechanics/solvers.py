@@ -32,8 +32,7 @@ from numpy.typing import NDArray
 from scipy.linalg import get_lapack_funcs
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from ..threads import blas_threads
-from .model import BarHingeModel, SparseAssembler
+from .model import BarHingeModel, SparseAssembler, held_blas
 
 __all__ = ["ConvergenceError", "SingularStiffnessError", "factorize", "factorize_data",
            "Factorization", "solve_linear", "newton", "mgdcm", "PathResult"]
@@ -128,6 +127,19 @@ class _Layouts:
             if best is None or kd < best[0]:
                 best = (kd, perm, ip, (kd + lo - hi) + hi * (kd + 1))
         self.kd, self.perm, self.iperm, self.band_pos = best
+        self._buffers: dict[str, Array] = {}
+
+    def zeros(self, name: str, shape: tuple[int, int], reuse: bool | str) -> Array:
+        """A zeroed Fortran-order array; with ``reuse`` the one kept under (name, reuse)."""
+        if reuse is False:
+            return np.zeros(shape, order="F")
+        key = f"{name}:{reuse}"
+        buf = self._buffers.get(key)
+        if buf is None or buf.shape != shape:
+            buf = self._buffers[key] = np.zeros(shape, order="F")
+        else:
+            buf.fill(0.0)
+        return buf
 
     def auto(self) -> str:
         """The cheapest of banded Cholesky (n kd^2), dense (n^3/3) and SuperLU."""
@@ -138,7 +150,8 @@ class _Layouts:
 
 
 def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiffness",
-                   rcond: float = 1e-13, method: str = "auto") -> Factorization:
+                   rcond: float = 1e-13, method: str = "auto",
+                   reuse_buffer: bool | str = False) -> Factorization:
     """Factorise the symmetric matrix given by its upper-triangle ``data`` on ``asm``.
 
     ``method``: "dense" (LAPACK Cholesky, LU if not positive definite), "banded"
@@ -146,6 +159,12 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
     if not positive definite), "superlu", or "auto" (the cheapest by flop count:
     banded n kd^2 or dense n^3/3 while <= BAND_MAX_FLOPS, else SuperLU).  Singular matrices
     (pivot ratio below ``rcond``) raise :class:`SingularStiffnessError`.
+
+    ``reuse_buffer``: factorise in a dense/banded array kept on ``asm`` (no fresh
+    allocation per call, which costs page faults for arrays of a megabyte); the
+    returned factorisation is then valid only until the next call on the same ``asm``
+    with the same ``reuse_buffer`` (True, or a string naming another buffer).  The
+    solvers use it; the default is a fresh array.
     """
     if not np.all(np.isfinite(data)):
         raise ValueError(f"{what} matrix has non-finite entries")
@@ -154,15 +173,15 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
         lay = asm._layouts = _Layouts(asm)
     if method == "auto":
         method = lay.auto()
-    with blas_threads(BLAS_THREADS):
-        return _factorize(lay, asm, data, what, rcond, method)
+    with held_blas(BLAS_THREADS):
+        return _factorize(lay, asm, data, what, rcond, method, reuse_buffer)
 
 
 def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcond: float,
-               method: str) -> Factorization:
+               method: str, reuse: bool | str) -> Factorization:
     n = lay.n
     if method == "dense":
-        D = np.zeros((n, n), order="F")
+        D = lay.zeros("dense", (n, n), reuse)
         D.ravel(order="K")[lay.dense_up] = data
         c, info = _potrf(D, lower=0, overwrite_a=1, clean=0)
         if info == 0:
@@ -171,7 +190,7 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
                                  True)
         method = "dense-lu"
     if method == "dense-lu":
-        D = np.zeros((n, n), order="F")
+        D = lay.zeros("dense", (n, n), reuse)
         flat = D.ravel(order="K")
         flat[lay.dense_up] = data
         flat[lay.dense_lo] = data
@@ -180,7 +199,7 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
         return Factorization("dense-lu", _threaded(lambda b: _getrs(lu, piv, b)[0]), False)
     if method == "banded":
         kd = lay.kd
-        ab = np.zeros((kd + 1, n), order="F")
+        ab = lay.zeros("banded", (kd + 1, n), reuse)
         ab.ravel(order="K")[lay.band_pos] = data
         c, info = _pbtrf(ab, lower=0, overwrite_ab=1)
         if info == 0:
@@ -189,7 +208,7 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
             return Factorization("banded-cholesky",
                                  _threaded(lambda b: _pbtrs(c, b[perm], lower=0)[0][ip]), True)
         if n**3 / 3.0 <= BAND_MAX_FLOPS:  # small: dense LU beats SuperLU's set-up
-            return _factorize(lay, asm, data, what, rcond, "dense-lu")
+            return _factorize(lay, asm, data, what, rcond, "dense-lu", reuse)
         fac = factorize(asm.csc(data), what, rcond)
         fac.positive_definite = False
         return fac
@@ -200,7 +219,7 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
 
 def _threaded(fn: Callable[[Array], Array]) -> Callable[[Array], Array]:
     def run(b: Array) -> Array:
-        with blas_threads(BLAS_THREADS):
+        with held_blas(BLAS_THREADS):
             return fn(b)
     return run
 
@@ -245,17 +264,19 @@ def newton(model: BarHingeModel, free: NDArray[np.bool_], f_ext: Array,
     x = (model.X0 if x0 is None else x0).copy()
     f_ext = np.asarray(f_ext, dtype=float).ravel()
     scale = max(np.linalg.norm(f_ext[free]), 1e-300)
-    for it in range(1, max_iter + 1):
-        f, data, asm = model.force_and_tangent_data(x, free)
-        R = (f_ext - f)[free]
-        res = np.linalg.norm(R) / scale
-        if res < tol:
-            return x, NewtonInfo(it - 1, float(res), time.perf_counter() - t0)
-        du = np.zeros(model.n_dof)
-        du[free] = factorize_data(asm, data, method=method).solve(R)
-        x = x + du.reshape(-1, 3)
-        if not np.all(np.isfinite(x)):
-            raise ConvergenceError(f"Newton diverged at iteration {it} (non-finite coordinates)")
+    with held_blas(BLAS_THREADS):
+        for it in range(1, max_iter + 1):
+            f, data, asm = model.force_and_tangent_data(x, free)
+            R = (f_ext - f)[free]
+            res = np.linalg.norm(R) / scale
+            if res < tol:
+                return x, NewtonInfo(it - 1, float(res), time.perf_counter() - t0)
+            du = np.zeros(model.n_dof)
+            du[free] = factorize_data(asm, data, method=method, reuse_buffer=True).solve(R)
+            x = x + du.reshape(-1, 3)
+            if not np.all(np.isfinite(x)):
+                raise ConvergenceError(
+                    f"Newton diverged at iteration {it} (non-finite coordinates)")
     raise ConvergenceError(f"Newton did not converge in {max_iter} iterations "
                            f"(relative residual {res:.2e} > tol {tol:g})")
 
@@ -264,12 +285,13 @@ def newton(model: BarHingeModel, free: NDArray[np.bool_], f_ext: Array,
 class PathResult:
     """An equilibrium path: load factors, coordinates and solver statistics per increment.
 
-    ``iterations[k]``: corrector iterations of increment k (each one tangent
-    assembly + factorisation + solve; the predictor is one more).  ``stats``:
-    totals over the path: ``assemblies`` (force + tangent), ``tangents``
-    (factorisations + solves),
-    ``cholesky`` (of which positive definite), ``t_assembly_s``, ``t_factor_s``,
-    ``t_solve_s``, ``cuts`` (step halvings), ``method``.
+    ``iterations[k]``: corrector iterations of increment k (with the Newton corrector
+    each one tangent assembly + factorisation + solve; the predictor is one more).
+    ``stats``: totals over the path: ``assemblies`` (force + tangent), ``tangents``
+    (factorisations, each with its solves), ``cholesky`` (of which positive definite),
+    ``forces`` (force-only evaluations of the modified corrector), ``refreshes``
+    (its fresh tangents), ``t_assembly_s``, ``t_factor_s``, ``t_solve_s``,
+    ``t_force_s``, ``cuts`` (step halvings), ``method``, ``corrector``.
     """
 
     lam: Array
@@ -297,7 +319,8 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
           stop: Callable[[Array, float], bool] | None = None,
           record: Callable[[Array], dict[str, float]] | None = None,
           on_failure: str = "raise", x0: Array | None = None, method: str = "auto",
-          target_iter: int | None = None, max_growth: float = 2.0) -> PathResult:
+          target_iter: int | None = None, max_growth: float = 2.0,
+          corrector: str = "newton", refresh_rate: float = 0.25) -> PathResult:
     """Trace the equilibrium path of ``model`` under a proportional load by MGDCM.
 
     Parameters
@@ -319,6 +342,16 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         corrector iterations: the step is then also scaled by
         ``sqrt(target_iter / iterations of the last increment)`` (at most
         ``max_growth`` per increment), so easy stretches take longer steps.
+    corrector : "newton" (a fresh tangent, assembled and factorised, every corrector
+        iteration) or "modified" (the corrector keeps the factorisation of the
+        increment's predictor tangent and evaluates only internal forces; when an
+        iteration reduces the residual by less than ``refresh_rate`` the tangent is
+        re-assembled and re-factorised at the current point, and its factorisation is
+        kept from then on).  Both solve the same constraint (the corrector orthogonal
+        to the increment's first predictor), so they converge to the same points
+        within ``tol``; the converged state's tangent is assembled for the next
+        predictor in both.
+    refresh_rate : see ``corrector``; in (0, 1).
     """
     if on_failure not in ("raise", "stop"):
         raise ValueError(f"on_failure = {on_failure!r} must be 'raise' or 'stop'")
@@ -326,6 +359,19 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         raise ValueError(f"lam0 = {lam0} must be > 0")
     if target_iter is not None and target_iter < 1:
         raise ValueError(f"target_iter = {target_iter} must be >= 1 or None")
+    if corrector not in ("newton", "modified"):
+        raise ValueError(f"corrector = {corrector!r} must be 'newton' or 'modified'")
+    if not 0.0 < refresh_rate < 1.0:
+        raise ValueError(f"refresh_rate = {refresh_rate} must be in (0, 1)")
+    with held_blas(BLAS_THREADS):
+        return _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop,
+                      record, on_failure, x0, method, target_iter, max_growth,
+                      corrector == "modified", refresh_rate)
+
+
+def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, record,
+           on_failure, x0, method, target_iter, max_growth, modified, refresh_rate
+           ) -> PathResult:
     t_start = time.perf_counter()
     x = (model.X0 if x0 is None else x0).copy()
     lam = 0.0
@@ -334,8 +380,9 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
     if record is not None:
         for k, v in record(x).items():
             recs[k] = [v]
-    st = dict(assemblies=0, tangents=0, cholesky=0, t_assembly_s=0.0, t_factor_s=0.0,
-              t_solve_s=0.0, cuts=0, method="")
+    st = dict(assemblies=0, tangents=0, cholesky=0, forces=0, refreshes=0,
+              t_assembly_s=0.0, t_factor_s=0.0, t_solve_s=0.0, t_force_s=0.0, cuts=0,
+              method="", corrector="modified" if modified else "newton")
 
     def tangent(xk: Array):
         t0 = time.perf_counter()
@@ -344,17 +391,27 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         st["assemblies"] += 1
         return f[free], data, asm
 
-    def solve(data, asm, P: Array, R: Array):
+    def force(xk: Array) -> Array:
+        t0 = time.perf_counter()
+        f = model.force(xk)[free]
+        st["t_force_s"] += time.perf_counter() - t0
+        st["forces"] += 1
+        return f
+
+    def factor(data, asm, slot: str) -> Factorization:
         t1 = time.perf_counter()
-        fac = factorize_data(asm, data, method=method)
-        t2 = time.perf_counter()
-        sol = fac.solve(np.column_stack([P, R]))
-        st["t_factor_s"] += t2 - t1
-        st["t_solve_s"] += time.perf_counter() - t2
+        fac = factorize_data(asm, data, method=method, reuse_buffer=slot)
+        st["t_factor_s"] += time.perf_counter() - t1
         st["tangents"] += 1
         st["cholesky"] += bool(fac.positive_definite)
         st["method"] = fac.method
-        return sol[:, 0], sol[:, 1]
+        return fac
+
+    def solve(fac: Factorization, *rhs: Array) -> Array:
+        t2 = time.perf_counter()
+        sol = fac.solve(np.column_stack(rhs))
+        st["t_solve_s"] += time.perf_counter() - t2
+        return sol
 
     last = None  # (f_int, tangent data, assembler) at the last converged state
     uP11 = None  # predictor of the very first increment
@@ -372,10 +429,12 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         P = P_full[free]
         ok = False
         if last is None:
-            f_last, data, asm = tangent(x)
+            f_last, data0, asm = tangent(x)
         else:  # the converged state's tangent: the next predictor's (K does not depend on P)
-            f_last, data, asm = last
-        uP0, uR0 = solve(data, asm, P, lam * P - f_last)  # serves every step halving
+            f_last, data0, asm = last
+        fac0 = factor(data0, asm, "predictor")
+        sol = solve(fac0, P, lam * P - f_last)  # serves every step halving
+        uP0, uR0 = sol[:, 0], sol[:, 1]
         for cut in range(max_cuts + 1):
             lam_k = lam
             uP, uR = uP0, uR0
@@ -392,18 +451,37 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
             dx[free] = dlam * uP + uR
             xk = x + dx.reshape(-1, 3)
             res = np.inf
+            fac = fac0  # modified corrector: the factorisation in use, and its u_P
+            res_prev = np.inf
             for it in range(2, max_iter + 2):
-                f_k, data, asm = tangent(xk)
+                if modified:
+                    f_k = force(xk)
+                    data = None
+                else:
+                    f_k, data, asm = tangent(xk)
                 R = lam_k * P - f_k
                 res = np.linalg.norm(R) / max(abs(lam_k) * np.linalg.norm(P), 1e-300)
                 if res < tol and it > 2 or res < 1e-3 * tol:
                     ok = True
+                    if data is None:
+                        f_k, data, asm = tangent(xk)
                     last = (f_k, data, asm)
                     break
                 try:
-                    uP, uR = solve(data, asm, P, R)
+                    if not modified:
+                        sol = solve(factor(data, asm, "corrector"), P, R)
+                        uP, uR = sol[:, 0], sol[:, 1]
+                    elif res > refresh_rate * res_prev:  # slow: a fresh tangent here
+                        _, data, asm = tangent(xk)
+                        fac = factor(data, asm, "corrector")
+                        st["refreshes"] += 1
+                        sol = solve(fac, P, R)
+                        uP, uR = sol[:, 0], sol[:, 1]
+                    else:
+                        uR = solve(fac, R)[:, 0]
                 except ValueError:
                     break
+                res_prev = res
                 dl = -float(uP1 @ uR) / float(uP1 @ uP)
                 lam_k += dl
                 dx[:] = 0.0

@@ -169,3 +169,30 @@ def test_mesh_refinement_trend_of_eta_star_and_K_star():
     e = np.rad2deg([s.eta for s in stars])
     assert np.all(np.diff(K) < 0) and np.all(np.diff(e) < 0)
     assert K[2] / K[0] < 0.8 and e[0] - e[2] > 5.0
+
+
+def test_fast_force_equals_element_route():
+    """model.force (the assembly's stacked kernel + sparse gather) = internal_force (the
+    public element functions bar_lengths / dihedral_angles) on a stressed sheet."""
+    m, x, _ = _sheet_state(6)
+    f_fast = m.model.force(x)
+    f_ref = m.model.internal_force(x)
+    assert np.abs(f_fast - f_ref).max() < 1e-12 * np.abs(f_ref).max()
+
+
+def test_reused_factorisation_buffers_are_per_slot():
+    """factorize_data(reuse_buffer=slot): a factorisation stays valid while another slot is
+    factorised, and a fresh one of the same slot replaces it (no stale solves)."""
+    m, x, free = _sheet_state(8)
+    _, data, asm = m.model.force_and_tangent_data(x, free)
+    d1 = data.copy()
+    d1[asm.rows == asm.cols] += 1.0
+    d2 = data.copy()
+    d2[asm.rows == asm.cols] += 3.0
+    b = np.random.default_rng(1).normal(size=asm.n_free)
+    for method in ("dense", "banded"):
+        f1 = factorize_data(asm, d1, method=method, reuse_buffer="a")
+        factorize_data(asm, d2, method=method, reuse_buffer="b")
+        assert np.abs(asm.csc(d1) @ f1.solve(b) - b).max() < 1e-8 * np.abs(b).max()
+        f2 = factorize_data(asm, d2, method=method, reuse_buffer="a")
+        assert np.abs(asm.csc(d2) @ f2.solve(b) - b).max() < 1e-8 * np.abs(b).max()
