@@ -46,18 +46,24 @@ CLAIMS: list[Claim] = [
           figure="polar_stiffness.png", paper_figure="Fig. Stiffness(b)"),
     Claim(id="mechanics.exponent_d", text="K* scales as d^-1", where="Sec. Directional stiffness",
           case="stiffness", key="exponent_d", paper_value=-1.0, abs_tol=0.2,
-          reproducible=False, reason="fitted over d = 1..3 cm we get about -0.5 (the sheet "
-          "and lock compliance do not scale with d)", figure="sensitivity.png"),
+          reproducible=False, reason="fitted over d = 1..3 cm we get -0.51: two thirds of "
+          "the strain energy is in the sheets' bending hinges, which do not scale with d; "
+          "with the sheets' K_B x 1000 (nearly rigid panels, a sensitivity run) -1.05",
+          figure="sensitivity.png"),
     Claim(id="mechanics.exponent_w", text="K* scales as w^(4/3)",
           where="Sec. Directional stiffness",
           case="stiffness", key="exponent_w", paper_value=4 / 3, abs_tol=0.2,
-          reproducible=False, reason="fitted over w = 5..10 mm we get about 0.9",
+          reproducible=False, reason="fitted over w = 5..15 mm we get 0.68 (the sheets' "
+          "bending carries most of the compliance); with the sheets' K_B x 1000 (nearly "
+          "rigid panels) 1.36",
           figure="sensitivity.png"),
     Claim(id="mechanics.exponent_t", text="K* scales as t^(4/3) (link thickness)",
           where="Sec. Directional stiffness", case="stiffness", key="exponent_t",
           paper_value=4 / 3, abs_tol=0.2, reproducible=False,
-          reason="varying the link thickness t2 alone we get about 0.2: in our model the "
-                 "paperboard sheets, not the links, carry most of the compliance",
+          reason="varying the link thickness t2 alone we get 0.20: in our model the "
+                 "paperboard sheets, not the links, carry most of the compliance (energy "
+                 "shares); with nearly rigid panels 0.42, since the sheets' bars then hold "
+                 "37 % of the energy",
           figure="sensitivity.png"),
     Claim(id="mechanics.fold60_rigid", text="flat-foldable eta = 60 deg: the elastic folding "
           "path shows no observable difference from the rigid one",

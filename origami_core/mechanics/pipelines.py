@@ -60,6 +60,11 @@ class StiffnessParams(AssemblyParams):
                                              "factors on d, w, t for the K* exponents",
                                              lo=0.0, lo_open=True)
     sensitivity: bool = param(True, "run the sensitivity and scaling studies")
+    sheet_bending_factor: float = param(1.0, "multiplier of the sheets' K_B (1: Eq. "
+                                        "FBStiffness)", lo=0.0, lo_open=True)
+    sens_sheet_bending: tuple[float, ...] = param(
+        (10.0, 1000.0), "sheet K_B multipliers of the sensitivity study (the largest also "
+        "gets the d, w, t exponents)", lo=0.0, lo_open=True)
 
 
 class Stiffness:
@@ -83,6 +88,7 @@ class Stiffness:
         cell = MiuraCell(p.a, p.b, p.gamma)
         sheet = Material(p.E1, p.nu, p.t1)
         base = dict(supports=p.supports, locks=p.locks, lock_factor=p.lock_factor,
+                    sheet_bending_factor=p.sheet_bending_factor,
                     u=(p.u1, p.u2), v=p.v, sheet=sheet)
         n_eta = min(p.n_eta, 37) if quick else p.n_eta
         eta = np.linspace(0.0, np.pi, n_eta)
@@ -95,11 +101,25 @@ class Stiffness:
         step = np.deg2rad(3.0) if quick else p.search_step
         search = np.arange(step, np.pi / 2 + 1e-12, step)
 
-        def star(cell_=cell, theta=p.theta, d=p.d, w=p.w, t=p.t, **over):
+        def star(cell_=cell, theta=p.theta, d=p.d, w=p.w, t=p.t, coarse=False, **over):
             kw = {**base, **over}
-            try:  # a choice with no crossing, or links that do not fit, gives NaN (reported)
-                Cs = eta_sweep(cell_, search, theta, d, w, t, link_material=lmat(t), **kw)
-                ip = isotropic_point(search, 1 / Cs[:, 0, 0], 1 / Cs[:, 1, 1])
+            grid = search[1::2] if coarse else search  # coarse: the exponent fits
+            try:
+                Cs = eta_sweep(cell_, grid, theta, d, w, t, link_material=lmat(t), **kw)
+            except ValueError:  # wide links do not fit the panel at some eta: drop those
+                ok, rows = [], []
+                for e in grid:
+                    try:
+                        rows.append(eta_sweep(cell_, [e], theta, d, w, t,
+                                              link_material=lmat(t), **kw)[0])
+                        ok.append(e)
+                    except ValueError:
+                        pass
+                if len(ok) < 2:
+                    return np.nan, np.nan
+                grid, Cs = np.array(ok), np.array(rows)
+            try:  # a choice with no K_x = K_y crossing gives NaN (reported)
+                ip = isotropic_point(grid, 1 / Cs[:, 0, 0], 1 / Cs[:, 1, 1])
             except ValueError:
                 return np.nan, np.nan
             return ip.eta, ip.K
@@ -125,7 +145,8 @@ class Stiffness:
         K_g = np.array([s[1] for s in gs])
 
         sens_rows: list[tuple[str, str, float, float]] = []
-        exps = {}
+        exps: dict[str, float] = {}
+        exps_stiff: dict[str, float] = {}
         if p.sensitivity:
             thetas = p.sens_theta[::2] if quick else p.sens_theta
             for th in thetas:
@@ -139,15 +160,27 @@ class Stiffness:
                 sens_rows.append(("lock_factor", f"{lf:g}", *star(lock_factor=lf)))
             for u1 in p.sens_u1:
                 sens_rows.append(("u1", f"{u1:.3g}", *star(u=(u1, 1 - u1))))
+            for sb in (p.sens_sheet_bending[-1:] if quick else p.sens_sheet_bending):
+                sens_rows.append(("sheet_bending_factor", f"{sb:g}",
+                                  *star(sheet_bending_factor=sb)))
             facs = np.array(p.scale_factors)
-            for name in ("d", "w", "t"):
+
+            def exponent(name: str, tag: str = "", **over) -> float:
                 vals = {"d": p.d, "w": p.w, "t": p.t}[name] * facs
-                ks = np.array([star(**{name: float(v)})[1] for v in vals])
+                ks = np.array([star(**{name: float(v)}, coarse=True, **over)[1]
+                               for v in vals])
                 ok = np.isfinite(ks)
-                exps[name] = (float(np.polyfit(np.log(vals[ok]), np.log(ks[ok]), 1)[0])
-                              if ok.sum() >= 2 else float("nan"))
                 for v, kk in zip(vals, ks, strict=True):
-                    sens_rows.append((f"scale_{name}", f"{v:g}", np.nan, kk))
+                    sens_rows.append((f"scale_{name}{tag}", f"{v:g}", np.nan, kk))
+                return (float(np.polyfit(np.log(vals[ok]), np.log(ks[ok]), 1)[0])
+                        if ok.sum() >= 2 else float("nan"))
+
+            for name in ("d", "w", "t"):
+                exps[name] = exponent(name)
+            if p.sens_sheet_bending and not quick:
+                sb = max(p.sens_sheet_bending)
+                exps_stiff = {name: exponent(name, f"_kb{sb:g}", sheet_bending_factor=sb)
+                              for name in ("d", "w", "t")}
 
         # a self-locking design cannot deploy past its locking angle: at a larger theta
         # the rigid state interpenetrates (no contact model), so such points are flagged
@@ -222,6 +255,9 @@ class Stiffness:
                                              K_g.tolist(), strict=True)),
             "exponent_d": exps.get("d"), "exponent_w": exps.get("w"),
             "exponent_t": exps.get("t"),
+            "exponents_stiff_sheet_panels": exps_stiff or None,
+            "sheet_bending_factor_of_stiff_panels": (max(p.sens_sheet_bending)
+                                                     if exps_stiff else None),
             "sensitivity": {f"{r[0]}={r[1]}": {"eta_star_deg": float(np.rad2deg(r[2])),
                                                "K_star_N_per_m": float(r[3])}
                             for r in sens_rows},

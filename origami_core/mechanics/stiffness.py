@@ -109,9 +109,15 @@ def _bottom_offset(stack: Stack) -> tuple[int, int]:
     return b.i0, b.j0
 
 
-def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float
+def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float,
+                 sheet_bending_factor: float = 1.0
                  ) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
-    """Free-DOF mask, hinge stiffness with locks, and the loaded (top-layer) nodes."""
+    """Free-DOF mask, hinge stiffness with locks, and the loaded (top-layer) nodes.
+
+    ``sheet_bending_factor`` multiplies K_B of the sheets' bending hinges (1: Eq.
+    FBStiffness as written; a large value makes the panels nearly rigid, a sensitivity
+    check only)."""
+    check_range("sheet_bending_factor", sheet_bending_factor, 0.0, lo_open=True)
     if supports not in SUPPORTS:
         raise ValueError(f"supports = {supports!r} must be one of {', '.join(SUPPORTS)}")
     if locks not in LOCKS:
@@ -138,17 +144,22 @@ def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float
         if int(locked.sum()) != len(sel) * mesh.refine:
             raise ValueError(f"locks = {locks!r}: the stack's bottom layer lacks those creases")
     k[locked] *= lock_factor
+    if sheet_bending_factor != 1.0:
+        first_link = int(mesh.link_nodes.min()) if mesh.link_nodes.size else mesh.model.n_nodes
+        in_link = (mesh.model.hinges >= first_link).all(axis=1)
+        k[(mesh.model.hinge_kind == HINGE_BEND) & ~in_link] *= sheet_bending_factor
     top = mesh.stack.n_layers - 1
     return ~fixed.ravel(), k, np.asarray(mesh.layer_vertex_nodes[top])
 
 
 def locked_response(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
-                    lock_factor: float = DEFAULTS["lock_factor"]):
+                    lock_factor: float = DEFAULTS["lock_factor"],
+                    sheet_bending_factor: float = 1.0):
     """Linear response of the locked stack to a total force of 1 N on the top-layer
     nodes along x, y and z: ``(C, u, model)`` with the compliance ``C`` (3, 3) [m/N]
     (see LockedStiffness), the displacements ``u`` (n_dof, 3) [m] of the three load
     cases and the model with the locked hinge stiffnesses."""
-    free, k, nodes = locked_setup(mesh, supports, locks, lock_factor)
+    free, k, nodes = locked_setup(mesh, supports, locks, lock_factor, sheet_bending_factor)
     model = mesh.model.with_hinge_stiffness(k)
     lu = factorize(model.stiffness(free), "locked stiffness")
     n = model.n_dof
@@ -162,9 +173,10 @@ def locked_response(mesh: StackMesh, supports: str = "axis", locks: str = "a_lin
 
 
 def locked_compliance(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
-                      lock_factor: float = DEFAULTS["lock_factor"]) -> Array:
+                      lock_factor: float = DEFAULTS["lock_factor"],
+                      sheet_bending_factor: float = 1.0) -> Array:
     """Compliance matrix (3, 3) [m/N] of the loaded top-layer nodes (see LockedStiffness)."""
-    return locked_response(mesh, supports, locks, lock_factor)[0]
+    return locked_response(mesh, supports, locks, lock_factor, sheet_bending_factor)[0]
 
 
 ENERGY_GROUPS = ("link_bars", "sheet_bars", "link_bending", "link_hinges",
@@ -175,8 +187,8 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
                   supports: str = DEFAULTS["supports"], locks: str = DEFAULTS["locks"],
                   lock_factor: float = DEFAULTS["lock_factor"],
                   u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
-                  sheet: Material = PAPERBOARD, link_material: Material | None = None
-                  ) -> dict[str, float]:
+                  sheet: Material = PAPERBOARD, link_material: Material | None = None,
+                  sheet_bending_factor: float = 1.0) -> dict[str, float]:
     """Where the strain energy of the locked stack goes under an in-plane or axial load.
 
     Shares (summing to 1) of the linear strain energy, load along ``axis`` (0, 1, 2 =
@@ -191,7 +203,7 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
     mat = link_material or Material(MYLAR.E, MYLAR.nu, link.t)
     mesh = mesh_stack(Stack.basic_assembly(cell, link, u=tuple(u), v=v), float(theta),
                       sheet=sheet, link=mat, check_contact=False)
-    _, U, model = locked_response(mesh, supports, locks, lock_factor)
+    _, U, model = locked_response(mesh, supports, locks, lock_factor, sheet_bending_factor)
     dL, dphi = model.element_rates(model.X0, U[:, axis].reshape(-1, 3))
     e_bar = 0.5 * model.k_bar * dL**2
     e_hinge = 0.5 * model.k_hinge * dphi**2
@@ -200,7 +212,7 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
     hl = model.hinges >= first_link
     kind = model.hinge_kind
     bend = kind == HINGE_BEND
-    locked = model.k_hinge > mesh.model.k_hinge * (1 + 1e-12)
+    locked = (kind == HINGE_FOLD) & (model.k_hinge > mesh.model.k_hinge * (1 + 1e-12))
     groups = {
         "link_bars": e_bar[in_link_bar].sum(), "sheet_bars": e_bar[~in_link_bar].sum(),
         "link_bending": e_hinge[bend & hl.all(axis=1)].sum(),
@@ -221,7 +233,8 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
                      lock_factor: float = DEFAULTS["lock_factor"],
                      u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
                      sheet: Material = PAPERBOARD, link_material: Material | None = None,
-                     refine: int = 1, check_contact: bool = False) -> LockedStiffness:
+                     refine: int = 1, check_contact: bool = False,
+                     sheet_bending_factor: float = 1.0) -> LockedStiffness:
     """Locked-state linear stiffness K_x, K_y, K_z [N/m] of the basic assembly.
 
     Parameters
@@ -235,6 +248,8 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
     refine : panel subdivision of the mesh.
     check_contact : refuse a theta past the self-locking angle (default: allow,
         the model has no contact).
+    sheet_bending_factor : multiplier of the sheets' K_B (1: Eq. FBStiffness; a
+        sensitivity check, docs/mechanics.md).
 
     >>> import numpy as np
     >>> cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
@@ -247,7 +262,7 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
     stack = Stack.basic_assembly(cell, link, u=tuple(u), v=v)
     mesh = mesh_stack(stack, th, sheet=sheet, link=mat, refine=refine,
                       check_contact=check_contact)
-    C = locked_compliance(mesh, supports, locks, lock_factor)
+    C = locked_compliance(mesh, supports, locks, lock_factor, sheet_bending_factor)
     return LockedStiffness(K_x=float(1 / C[0, 0]), K_y=float(1 / C[1, 1]),
                            K_z=float(1 / C[2, 2]), compliance=C, counts=mesh.counts)
 

@@ -38,3 +38,16 @@ def test_sheet_bending_dominates_at_eta_star():
 def test_bad_axis():
     with pytest.raises(ValueError, match="axis"):
         energy_shares(CELL, Link(1.0, 0.02), TH, 3)
+
+
+def test_nearly_rigid_panels_move_the_energy_into_the_link_bars():
+    """Sensitivity check of docs/mechanics.md: with the sheets' K_B x 1000 the link bars
+    hold most of the energy (60 %) and K rises about 4x."""
+    link = Link(np.deg2rad(45.5), 0.02)
+    soft = energy_shares(CELL, link, TH, 0)
+    stiff = energy_shares(CELL, link, TH, 0, sheet_bending_factor=1000.0)
+    assert stiff["bending_link_panels"] + stiff["bending_plain_panels"] < 0.02
+    assert stiff["link_bars"] > 0.5
+    assert 3.0 < stiff["K"] / soft["K"] < 6.0
+    with pytest.raises(ValueError, match="sheet_bending_factor"):
+        locked_stiffness(CELL, link, TH, sheet_bending_factor=0.0)

@@ -88,6 +88,9 @@ def test_stiffness_case_quick(tmp_path):
     assert s["K_xy_max_reachable_N_per_m"] < s["K_xy_max_N_per_m"]
     # the scale-free part of the K* claim (paper 6.9e4 / 1.1e5 = 0.63; full run 0.57)
     assert abs(s["K_star_over_K_xy_max_reachable"] / (6.9e4 / 1.1e5) - 1) < 0.2
+    # nearly rigid sheet panels (sensitivity only): K* rises ~4x (full run 2.36e4 N/m)
+    stiff = s["sensitivity"]["sheet_bending_factor=1000"]["K_star_N_per_m"]
+    assert 3.0 < stiff / s["K_star_N_per_m"] < 5.0
 
 
 def test_folding_paths_case_quick(tmp_path):
