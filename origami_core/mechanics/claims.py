@@ -73,7 +73,8 @@ CLAIMS: list[Claim] = [
           reason="from a 2 deg pre-fold (the exactly flat start buckles first into a non-Miura "
                  "mode at 0.37 N against 1.86 N for the Miura field) we get max |beta - "
                  "beta_rigid| = 8.0 deg up to theta = 70 deg, independent of the step size "
-                 "(8.04/8.03/8.03 deg for lam0 = 0.4/0.2/0.07)",
+                 "(8.04/8.03/8.03 deg for lam0 = 0.4/0.2/0.07); the sheets bend (Miura "
+                 "misfit 0.13 a); with the sheets' K_B x 10 (sensitivity) 0.53 deg",
           figure="folding_paths.png", paper_figure="Fig. FoldingPaths(a, i)"),
     Claim(id="mechanics.fold120_rigid", text="self-locking eta = 120 deg: the elastic path "
           "shows no observable difference from the rigid one before locking",
@@ -81,7 +82,8 @@ CLAIMS: list[Claim] = [
           key="eta120_max_beta_dev_deg", paper_value=0.0, abs_tol=2.0, unit="deg",
           reproducible=False,
           reason="from a 2 deg pre-fold we get 12.3 deg before the locking angle 35.3 deg; "
-                 "links on different panels lean differently (spread up to ~20 deg)",
+                 "links on different panels lean differently (spread up to ~20 deg); with "
+                 "the sheets' K_B x 10 (sensitivity) 0.57 deg",
           figure="folding_paths.png", paper_figure="Fig. FoldingPaths(b, i)"),
     Claim(id="mechanics.fold90_E_trend", text="double-branch eta = 90 deg: the elastic path "
           "cuts the rigid sway/fold corner and approaches it as the Young's modulus grows "

@@ -83,7 +83,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
                   refine: int = 1, perturb_ratio: float = 0.01,
                   supports: str = "edge", perturb: str = "edges_both",
                   probe_deg: float = 1.0, theta0: float = 0.0,
-                  beta0: float | None = None) -> FoldingSetup:
+                  beta0: float | None = None,
+                  sheet_bending_factor: float = 1.0) -> FoldingSetup:
     """Mesh ``stack`` and set up the paper's supports and loads (see module doc).
 
     ``theta0`` [rad] > 0 starts from a stress-free, slightly pre-folded rigid state
@@ -92,6 +93,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
     flat state on its sway branch at that link angle: at theta = 0 every beta is a
     rigid, stress-free state (Special Case 3), so this is an exact start, and a
     beta0 slightly below 90 deg picks the non-penetrating side (Special Case 1).
+    ``sheet_bending_factor`` multiplies the sheets' K_B (1: Eq. FBStiffness; a
+    sensitivity check, docs/mechanics.md).
     """
     if beta0 is not None:
         if theta0 != 0.0:
@@ -104,7 +107,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
         if not 0.0 < beta0 < np.pi:
             raise ValueError(f"beta0 = {np.rad2deg(beta0):g} deg must be in (0, 180) deg")
     mesh = mesh_stack(stack, theta0, sheet=sheet, link=link, refine=refine,
-                      check_contact=False, beta=beta0)
+                      check_contact=False, beta=beta0
+                      ).with_sheet_bending_factor(sheet_bending_factor)
     bottom = stack.sheets[0]
     nx = int(bottom.mask.shape[0] + bottom.i0)
     i0, j0 = bottom.i0, bottom.j0

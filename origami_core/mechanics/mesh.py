@@ -25,12 +25,13 @@ All geometry comes from the core: lattice vertices and link corners from
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import Delaunay
 
+from ..cases import check_range
 from ..geometry import Link, MiuraCell, check_theta
 from ..kinematics import sway_angle, top_offset
 from ..stack import Sheet, Stack, StackState
@@ -134,6 +135,27 @@ class StackMesh:
         nrm = np.cross(c[:, 2] - c[:, 0], c[:, 3] - c[:, 1])
         cz = np.abs(nrm[:, 2]) / np.linalg.norm(nrm, axis=1)
         return float(np.mean(np.arccos(np.clip(cz, -1.0, 1.0))))
+
+    @property
+    def sheet_bending(self) -> NDArray[np.bool_]:
+        """(n_hinges,) True for the bending hinges inside sheet panels (not in links)."""
+        in_link = (self.model.hinges >= self.n_lattice_nodes).all(axis=1)
+        return (self.model.hinge_kind == HINGE_BEND) & ~in_link
+
+    @property
+    def n_lattice_nodes(self) -> int:
+        """Number of sheet (lattice) nodes; link nodes are numbered after them."""
+        return int(self.link_nodes.min()) if self.link_nodes.size else self.model.n_nodes
+
+    def with_sheet_bending_factor(self, factor: float) -> StackMesh:
+        """A copy whose sheets' bending hinges have ``factor`` x K_B (a sensitivity
+        check of Eq. FBStiffness; 1 returns ``self``)."""
+        check_range("sheet_bending_factor", factor, 0.0, lo_open=True)
+        if factor == 1.0:
+            return self
+        k = self.model.k_hinge.copy()
+        k[self.sheet_bending] *= factor
+        return replace(self, model=self.model.with_hinge_stiffness(k))
 
     def link_angles(self, x: Array) -> Array:
         """Link rotation angle beta [rad] of every link from the coordinates ``x``.

@@ -305,6 +305,9 @@ class FoldingPathsParams(AssemblyParams):
     lam0_90: float = param(0.05, "initial load factor of the eta = 90 deg paths", lo=0.0,
                            lo_open=True)
     n_steps_90: int = param(600, "MGDCM increments of the eta = 90 deg paths", lo=1)
+    sens_sheet_bending: float = param(10.0, "the eta != 90 deg paths again with the sheets' "
+                                      "K_B x this factor (a sensitivity check; 1: skip)",
+                                      lo=1.0)
 
 
 class FoldingPaths:
@@ -325,7 +328,7 @@ class FoldingPaths:
         link0 = Material(p.E2, p.nu, p.t)
         n_steps_90 = min(p.n_steps_90, 450) if ctx.quick else p.n_steps_90
 
-        def path(eta: float, f: float = 1.0):
+        def path(eta: float, f: float = 1.0, kb: float = 1.0):
             st = Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t))
             sm = sheet0.scaled(f) if p.E_scaled in ("sheets", "both") else sheet0
             lm = link0.scaled(f) if p.E_scaled in ("links", "both") else link0
@@ -338,11 +341,15 @@ class FoldingPaths:
                 return fold_path(setup, n_steps=n_steps_90, lam0=p.lam0_90,
                                  theta_max=p.theta_max)
             setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
-                                  perturb=p.perturb, theta0=p.theta0)
+                                  perturb=p.perturb, theta0=p.theta0, sheet_bending_factor=kb)
             return fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
 
         runs = [(f"eta={np.rad2deg(eta):g}", float(eta), 1.0, path(float(eta)))
                 for eta in p.etas]
+        if p.sens_sheet_bending != 1.0:
+            runs += [(f"eta={np.rad2deg(eta):g},KB={p.sens_sheet_bending:g}", float(eta), 1.0,
+                      path(float(eta), kb=p.sens_sheet_bending))
+                     for eta in p.etas if abs(eta - np.pi / 2) > 1e-9]
         if any(abs(e - np.pi / 2) < 1e-9 for e in p.etas):
             for f in (p.E_factors[::2] if ctx.quick else p.E_factors):
                 if f != 1.0:

@@ -144,10 +144,7 @@ def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float,
         if int(locked.sum()) != len(sel) * mesh.refine:
             raise ValueError(f"locks = {locks!r}: the stack's bottom layer lacks those creases")
     k[locked] *= lock_factor
-    if sheet_bending_factor != 1.0:
-        first_link = int(mesh.link_nodes.min()) if mesh.link_nodes.size else mesh.model.n_nodes
-        in_link = (mesh.model.hinges >= first_link).all(axis=1)
-        k[(mesh.model.hinge_kind == HINGE_BEND) & ~in_link] *= sheet_bending_factor
+    k[mesh.sheet_bending] *= sheet_bending_factor
     top = mesh.stack.n_layers - 1
     return ~fixed.ravel(), k, np.asarray(mesh.layer_vertex_nodes[top])
 
@@ -207,9 +204,8 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
     dL, dphi = model.element_rates(model.X0, U[:, axis].reshape(-1, 3))
     e_bar = 0.5 * model.k_bar * dL**2
     e_hinge = 0.5 * model.k_hinge * dphi**2
-    first_link = int(mesh.link_nodes.min())
-    in_link_bar = (model.bars >= first_link).all(axis=1)
-    hl = model.hinges >= first_link
+    in_link_bar = (model.bars >= mesh.n_lattice_nodes).all(axis=1)
+    hl = model.hinges >= mesh.n_lattice_nodes
     kind = model.hinge_kind
     bend = kind == HINGE_BEND
     locked = (kind == HINGE_FOLD) & (model.k_hinge > mesh.model.k_hinge * (1 + 1e-12))

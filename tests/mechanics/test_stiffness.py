@@ -105,6 +105,11 @@ def test_folding_paths_case_quick(tmp_path):
     # full run: 43.2, 39.9, 38.3, 35.5, 33.6 deg for 0.5, 0.8, 1, 1.5, 2 E0
     # the sheets do not stay rigid Miura sheets (full run: misfit 0.13 a for eta = 60 deg)
     assert 0.0 < s["eta60_max_miura_misfit"] < 0.5
+    # sensitivity: with the sheets' K_B x 10 the paths follow the rigid ones (full run:
+    # 0.53 and 0.57 deg, misfit 0.012; with Eq. FBStiffness as written 8.0 and 12.3 deg)
+    for eta in (60, 120):
+        assert s[f"eta{eta}_KB10_max_beta_dev_deg"] < 1.0
+        assert s[f"eta{eta}_KB10_max_miura_misfit"] < 0.03
     th = s["eta90_transition_theta_by_E_deg"]
     assert s["eta90_E_factors"] == [0.5, 1.0, 2.0] and None not in th
     assert th[0] > th[1] + 2.0 > th[2] + 4.0
