@@ -50,6 +50,7 @@ class SingularStiffnessError(ValueError):
 
 BLAS_THREADS = 1  # threads of scipy's OpenBLAS inside the dense/banded factorisations
 BAND_MAX_FLOPS = 1.5e9  # banded Cholesky (n kd^2) up to this cost ("auto"), else SuperLU
+PROBE_FLOPS = 2e8  # "auto" above this banded cost: time banded and SuperLU once, keep the faster
 
 
 class Factorization:
@@ -128,6 +129,8 @@ class _Layouts:
                 best = (kd, perm, ip, (kd + lo - hi) + hi * (kd + 1))
         self.kd, self.perm, self.iperm, self.band_pos = best
         self._buffers: dict[str, Array] = {}
+        self.choice: str | None = None  # the method "auto" settled on by timing
+        self.probe_s: dict[str, float] = {}  # those timings [s]
 
     def zeros(self, name: str, shape: tuple[int, int], reuse: bool | str) -> Array:
         """A zeroed Fortran-order array; with ``reuse`` the one kept under (name, reuse)."""
@@ -142,11 +145,21 @@ class _Layouts:
         return buf
 
     def auto(self) -> str:
-        """The cheapest of banded Cholesky (n kd^2), dense (n^3/3) and SuperLU."""
+        """The cheapest of banded Cholesky (n kd^2), dense (n^3/3) and SuperLU, or "probe".
+
+        SuperLU's cost is not known from the pattern: where the banded Cholesky would
+        cost more than PROBE_FLOPS (up to BAND_MAX_FLOPS), both are timed on the first
+        matrix and the faster is kept for the pattern (a single 10 x 10-cell sheet:
+        banded, 1.5 vs 6.7 ms; two layers of it with links: SuperLU, 0.05 vs 0.10 s).
+        """
+        if self.choice is not None:
+            return self.choice
         band, dense = self.n * self.kd**2, self.n**3 / 3.0
-        if band <= min(dense, BAND_MAX_FLOPS):
+        if band <= min(dense, PROBE_FLOPS):
             return "banded"
-        return "dense" if dense <= BAND_MAX_FLOPS else "superlu"
+        if dense <= min(band, PROBE_FLOPS):
+            return "dense"
+        return "probe" if band <= BAND_MAX_FLOPS else "superlu"
 
 
 def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiffness",
@@ -157,7 +170,9 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
     ``method``: "dense" (LAPACK Cholesky, LU if not positive definite), "banded"
     (LAPACK banded Cholesky on a bandwidth-reducing ordering computed once; SuperLU
     if not positive definite), "superlu", or "auto" (the cheapest by flop count:
-    banded n kd^2 or dense n^3/3 while <= BAND_MAX_FLOPS, else SuperLU).  Singular matrices
+    banded n kd^2 or dense n^3/3 while <= PROBE_FLOPS; banded or SuperLU by timing
+    both once per pattern while the banded cost is <= BAND_MAX_FLOPS; else SuperLU;
+    see ``_Layouts.auto``).  Singular matrices
     (pivot ratio below ``rcond``) raise :class:`SingularStiffnessError`.
 
     ``reuse_buffer``: factorise in a dense/banded array kept on ``asm`` (no fresh
@@ -174,7 +189,18 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
     if method == "auto":
         method = lay.auto()
     with held_blas(BLAS_THREADS):
-        return _factorize(lay, asm, data, what, rcond, method, reuse_buffer)
+        if method != "probe":
+            return _factorize(lay, asm, data, what, rcond, method, reuse_buffer)
+        t0 = time.perf_counter()
+        fb = _factorize(lay, asm, data, what, rcond, "banded", reuse_buffer)
+        t1 = time.perf_counter()
+        if fb.method != "banded-cholesky":  # not positive definite: it was SuperLU anyway
+            lay.choice = "superlu"
+            return fb
+        fs = _factorize(lay, asm, data, what, rcond, "superlu", reuse_buffer)
+        lay.probe_s = {"banded": t1 - t0, "superlu": time.perf_counter() - t1}
+        lay.choice = min(lay.probe_s, key=lay.probe_s.get)
+        return fb if lay.choice == "banded" else fs
 
 
 def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcond: float,

@@ -123,3 +123,31 @@ def test_negative_stiffness_rejected():
     with pytest.raises(ValueError, match="k_bar"):
         BarHingeModel(X0=np.eye(3), bars=[[0, 1]], k_bar=[-1.0], hinges=np.zeros((0, 4), int),
                       k_hinge=[], hinge_kind=[])
+
+
+def test_three_layer_stack_meshes_without_coincident_nodes_and_folds():
+    """Stack.uniform staggers the link sites by gap parity (v = 1/3, 2/3), so the links
+    above and below the middle layer are embedded at distinct points: every node is
+    distinct (3 x 49 lattice + 4 x 36 link nodes), the stress-free mesh has exactly the six
+    rigid-body zero modes, and one MGDCM increment of the paper's folding set-up (bottom
+    supports, -x loads on the i = nx edges of the bottom and top layers) converges and
+    folds all three layers, the links staying near the rigid beta(theta)."""
+    from scipy.spatial import cKDTree
+
+    from origami_core.mechanics.folding import folding_setup
+
+    st = Stack.uniform(CELL, Link(np.deg2rad(60), 0.02), 3, 6, 6)  # 3 x 3 cells per layer
+    m = mesh_stack(st, 0.0)
+    X = m.model.X0
+    assert len(st.sites) == 36 and m.model.n_nodes == 3 * 49 + 4 * 36
+    assert len(cKDTree(X).query_pairs(1e-6 * CELL.a)) == 0
+    w = np.linalg.eigvalsh(m.model.stiffness(np.ones(m.model.n_dof, bool)).toarray())
+    assert np.sum(np.abs(w) < 1e-9 * w.max()) == 6
+    theta0 = np.deg2rad(5.0)
+    s = folding_setup(st, theta0=theta0)
+    r = mgdcm(s.mesh.model, s.free, s.load, n_steps=1, lam0=0.05, tol=1e-8)
+    assert r.converged and r.residuals[-1] < 1e-8 and r.iterations[-1] <= 10
+    x = r.x[-1]
+    assert all(s.mesh.fold_angle(x, layer=k) > theta0 for k in range(3))
+    beta_rigid = sway_angle(CELL, st.link, s.mesh.fold_angle(x))
+    assert np.abs(s.mesh.link_angles(x) - beta_rigid).max() < np.deg2rad(1.0)
