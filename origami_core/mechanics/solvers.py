@@ -316,8 +316,9 @@ class PathResult:
     ``stats``: totals over the path: ``assemblies`` (force + tangent), ``tangents``
     (factorisations, each with its solves), ``cholesky`` (of which positive definite),
     ``forces`` (force-only evaluations of the modified corrector), ``refreshes``
-    (its fresh tangents), ``t_assembly_s``, ``t_factor_s``, ``t_solve_s``,
-    ``t_force_s``, ``cuts`` (step halvings), ``method``, ``corrector``.
+    (its fresh tangents), ``rejected`` (its undone chord steps), ``t_assembly_s``,
+    ``t_factor_s``, ``t_solve_s``, ``t_force_s``, ``cuts`` (step halvings), ``method``,
+    ``corrector``.
     """
 
     lam: Array
@@ -369,14 +370,15 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         ``sqrt(target_iter / iterations of the last increment)`` (at most
         ``max_growth`` per increment), so easy stretches take longer steps.
     corrector : "newton" (a fresh tangent, assembled and factorised, every corrector
-        iteration) or "modified" (the corrector keeps the factorisation of the
-        increment's predictor tangent and evaluates only internal forces; when an
-        iteration reduces the residual by less than ``refresh_rate`` the tangent is
-        re-assembled and re-factorised at the current point, and its factorisation is
-        kept from then on).  Both solve the same constraint (the corrector orthogonal
-        to the increment's first predictor), so they converge to the same points
-        within ``tol``; the converged state's tangent is assembled for the next
-        predictor in both.
+        iteration) or "modified" (chord steps: the factorisation in use, first the
+        predictor's, serves the next corrector step and only the internal force is
+        evaluated; a chord step that does not reduce the residual by ``refresh_rate``
+        is undone and replaced by a Newton step with a fresh tangent at the point it
+        started from, whose factorisation then serves the next chord steps).  Both
+        solve the same constraint (corrector orthogonal to the increment's first
+        predictor), so they converge to the same points within ``tol``; the converged
+        state's tangent is assembled for the next predictor in both.  Chord steps pay
+        off where a factorisation costs many force evaluations (large models).
     refresh_rate : see ``corrector``; in (0, 1).
     """
     if on_failure not in ("raise", "stop"):
@@ -406,7 +408,7 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
     if record is not None:
         for k, v in record(x).items():
             recs[k] = [v]
-    st = dict(assemblies=0, tangents=0, cholesky=0, forces=0, refreshes=0,
+    st = dict(assemblies=0, tangents=0, cholesky=0, forces=0, refreshes=0, rejected=0,
               t_assembly_s=0.0, t_factor_s=0.0, t_solve_s=0.0, t_force_s=0.0, cuts=0,
               method="", corrector="modified" if modified else "newton")
 
@@ -477,8 +479,8 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
             dx[free] = dlam * uP + uR
             xk = x + dx.reshape(-1, 3)
             res = np.inf
-            fac = fac0  # modified corrector: the factorisation in use, and its u_P
-            res_prev = np.inf
+            fac = fac0  # modified corrector: the factorisation in use (u_P is its)
+            chord_from = None  # (xk, lam_k, R, res) before the last chord step
             for it in range(2, max_iter + 2):
                 if modified:
                     f_k = force(xk)
@@ -493,21 +495,26 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
                         f_k, data, asm = tangent(xk)
                     last = (f_k, data, asm)
                     break
+                fresh = not modified
+                if chord_from is not None and res > refresh_rate * chord_from[3]:
+                    # the chord step contracted too little: undo it, fresh tangent there
+                    xk, lam_k, R, res = chord_from
+                    st["rejected"] += 1
+                    fresh = True
+                chord_from = None
                 try:
-                    if not modified:
-                        sol = solve(factor(data, asm, "corrector"), P, R)
-                        uP, uR = sol[:, 0], sol[:, 1]
-                    elif res > refresh_rate * res_prev:  # slow: a fresh tangent here
-                        _, data, asm = tangent(xk)
+                    if fresh:
+                        if data is None:
+                            _, data, asm = tangent(xk)
+                            st["refreshes"] += 1
                         fac = factor(data, asm, "corrector")
-                        st["refreshes"] += 1
                         sol = solve(fac, P, R)
                         uP, uR = sol[:, 0], sol[:, 1]
-                    else:
+                    else:  # chord: the factorisation in use, only the residual is new
+                        chord_from = (xk, lam_k, R, res)
                         uR = solve(fac, R)[:, 0]
                 except ValueError:
                     break
-                res_prev = res
                 dl = -float(uP1 @ uR) / float(uP1 @ uP)
                 lam_k += dl
                 dx[:] = 0.0
