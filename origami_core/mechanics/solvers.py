@@ -49,8 +49,10 @@ class SingularStiffnessError(ValueError):
 
 
 BLAS_THREADS = 1  # threads of scipy's OpenBLAS inside the dense/banded factorisations
-BAND_MAX_FLOPS = 1.5e9  # banded Cholesky (n kd^2) up to this cost ("auto"), else SuperLU
+BAND_MAX_FLOPS = 1.5e11  # banded Cholesky (n kd^2) considered up to this cost ("auto")
+BAND_MAX_BYTES = 1e9  # ... and this band storage (kd + 1) n 8 bytes
 PROBE_FLOPS = 2e8  # "auto" above this banded cost: time banded and SuperLU once, keep the faster
+DENSE_MAX_FLOPS = 1.5e9  # dense LU fallback (n^3/3) of a failed banded Cholesky up to this
 
 
 class Factorization:
@@ -148,9 +150,10 @@ class _Layouts:
         """The cheapest of banded Cholesky (n kd^2), dense (n^3/3) and SuperLU, or "probe".
 
         SuperLU's cost is not known from the pattern: where the banded Cholesky would
-        cost more than PROBE_FLOPS (up to BAND_MAX_FLOPS), both are timed on the first
-        matrix and the faster is kept for the pattern (a single 10 x 10-cell sheet:
-        banded, 1.5 vs 6.7 ms; two layers of it with links: SuperLU, 0.05 vs 0.10 s).
+        cost more than PROBE_FLOPS (up to BAND_MAX_FLOPS and BAND_MAX_BYTES), both are
+        timed on the first matrix and the faster is kept for the pattern
+        (benchmarks/results/mechanics.md: a 10 x 10-cell sheet banded 1.5 vs SuperLU
+        6.7 ms; 7 layers of it with links, 23,661 DOF, banded 2.7 vs SuperLU 5.5 s).
         """
         if self.choice is not None:
             return self.choice
@@ -159,7 +162,9 @@ class _Layouts:
             return "banded"
         if dense <= min(band, PROBE_FLOPS):
             return "dense"
-        return "probe" if band <= BAND_MAX_FLOPS else "superlu"
+        if band <= BAND_MAX_FLOPS and 8.0 * (self.kd + 1) * self.n <= BAND_MAX_BYTES:
+            return "probe"
+        return "dense" if dense <= DENSE_MAX_FLOPS else "superlu"
 
 
 def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiffness",
@@ -171,8 +176,8 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
     (LAPACK banded Cholesky on a bandwidth-reducing ordering computed once; SuperLU
     if not positive definite), "superlu", or "auto" (the cheapest by flop count:
     banded n kd^2 or dense n^3/3 while <= PROBE_FLOPS; banded or SuperLU by timing
-    both once per pattern while the banded cost is <= BAND_MAX_FLOPS; else SuperLU;
-    see ``_Layouts.auto``).  Singular matrices
+    both once per pattern while the banded cost is <= BAND_MAX_FLOPS; else dense or
+    SuperLU; see ``_Layouts.auto``).  Singular matrices
     (pivot ratio below ``rcond``) raise :class:`SingularStiffnessError`.
 
     ``reuse_buffer``: factorise in a dense/banded array kept on ``asm`` (no fresh
@@ -233,7 +238,7 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
             perm, ip = lay.perm, lay.iperm
             return Factorization("banded-cholesky",
                                  _threaded(lambda b: _pbtrs(c, b[perm], lower=0)[0][ip]), True)
-        if n**3 / 3.0 <= BAND_MAX_FLOPS:  # small: dense LU beats SuperLU's set-up
+        if n**3 / 3.0 <= DENSE_MAX_FLOPS:  # small: dense LU beats SuperLU's set-up
             return _factorize(lay, asm, data, what, rcond, "dense-lu", reuse)
         fac = factorize(asm.csc(data), what, rcond)
         fac.positive_definite = False
