@@ -33,7 +33,8 @@ CLAIMS: list[Claim] = [
                  "asks for 0.39 kappa0: the anisotropy-matched plate medium is 2.9 times too "
                  "heavy and too stiff; the transfer-impedance plate cloak gives s_cloak / "
                  "s_object = 0.48 (homogenised 0.59); the ideal medium gives 2e-4; the best "
-                 "design of the cloak_design study gives 0.35",
+                 "design of the cloak_design study gives 0.296 at 300 Hz (0.26..0.61 over "
+                 "280..320 Hz x 40..50 deg)",
           figure="fields.png", paper_figure="Fig. Application (b)"),
     Claim(id="acoustics.ideal_medium",
           text="the exact transformation medium of the linear map cancels the object's "
@@ -66,10 +67,22 @@ CLAIMS: list[Claim] = [
                "plate thickness) brings the realisable (transfer-impedance) cloak to s_cloak <= "
                "0.3 s_object at 300 Hz, 45 deg (issue target)", where="new",
           case="cloak_design", key="best_ratio", beyond_paper=True, expected=0.0, abs_tol=0.3,
-          reproducible=False,
-          reason="best of 23 designs: 0.353 (8 mm holes, matched member, 2.5 cm Miura panels that "
-                 "fill the layers; object unchanged, H1 = 0.75 m), from 0.48 with 5 cm panels; "
-                 "bigger holes or other members are worse or shrink the object; 0.34-0.77 over "
-                 "280..320 Hz x 40..50 deg; ratio changes 0.7 % from ppw 10 to 14",
-          figure="design_map.png"),
+          reason="reached at the design point only, by 1.5 %: 0.2956 at ppw 10 (0.2939 at ppw "
+                 "18) with 2.5 cm Miura panels, 5 mm end clearance and 2.5 mm plates with the "
+                 "paper's 8 mm holes at 5 cm, matched member (object H1 0.728 m vs 0.754 m); "
+                 "the combined search (158 designs, cloak_design_search) finds the same "
+                 "valley floor 0.2956; over 280..320 Hz x 40..50 deg the design gives "
+                 "0.26..0.61",
+          figure="candidates.png"),
+    Claim(id="acoustics.design_target_band",
+          text="a realisable (transfer-impedance) design keeps s_cloak <= 0.3 s_object over "
+               "280..320 Hz x 40..50 deg (robust version of the issue target)", where="new",
+          case="cloak_design", key="robust_best_worst", beyond_paper=True, expected=0.0,
+          abs_tol=0.3, reproducible=False,
+          reason="the lowest worst case of the combined search (grid + Nelder-Mead on the worst "
+                 "case) is 0.420 (1 mm plates, 6 mm holes at 4 cm, matched member; mean 0.367; "
+                 "object H1 0.60 m = 0.79 of the paper's); thinner plates lower the impedance "
+                 "mismatch (2.43 vs 2.91) but only by raising c, i.e. shrinking the object; "
+                 "rigid plates cannot give the bulk modulus c kappa0 < kappa0 the map asks for",
+          figure="candidates.png"),
 ]

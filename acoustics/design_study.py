@@ -25,7 +25,7 @@ length, no thickness or pitch line, two frequencies and two angles):
    matched member).
 4. The overall best design: s over ``robust_frequencies`` x
    ``robust_incidences`` (one mesh for the highest frequency, one
-   factorisation per frequency for every angle: :func:`acoustics.sweep.sweep`),
+   factorisation per frequency for every angle: :func:`acoustics.band.band_ratio`),
    s at ``fine_ppw`` (mesh convergence), and its fields for the figure.
 
 The points are independent FEM solves of different meshes (about 1 s each on
@@ -45,14 +45,11 @@ from origami_core.cases import param
 from origami_core.runner import PipelineResult, RunContext
 
 from . import figures
+from .band import band_ratio
 from .cloak import cloak_scene, derive_design, object_scene, plate_polylines
 from .constants import TIME_CONVENTION, wavenumber
-from .fields import GaussianBeam, WithImage, sample_fields
-from .metrics import cloak_metric, observation_points
+from .design_figures import candidates_figure
 from .pipelines import _Geometry, _solve_s
-from .sampling import probe_matrix
-from .solve import HelmholtzSystem, mesh_for
-from .sweep import sweep
 
 __all__ = ["CloakDesignStudy", "DesignStudyParams", "evaluate_design"]
 
@@ -84,7 +81,18 @@ class DesignStudyParams(_Geometry):
     robust_incidences: tuple[float, ...] = param(tuple(_D([40.0, 45.0, 50.0]).tolist()),
                                                  "robustness: incidence angles", angle=True,
                                                  lo=-80, hi=80)
-    fine_ppw: float = param(14.0, "mesh-convergence check of the best design", lo=4)
+    candidate_labels: tuple[str, ...] = param((), "candidates: names of explicit designs "
+                                              "(e.g. from cloak_design_search)")
+    candidate_t: tuple[float, ...] = param((), "candidates: plate thickness", unit="m", lo=0,
+                                           lo_open=True)
+    candidate_hole_diameter: tuple[float, ...] = param((), "candidates: hole diameter",
+                                                       unit="m", lo=0, lo_open=True)
+    candidate_hole_pitch: tuple[float, ...] = param((), "candidates: hole pitch", unit="m",
+                                                    lo=0, lo_open=True)
+    candidate_member_scale: tuple[float, ...] = param((), "candidates: member c / c_matched",
+                                                      lo=0, lo_open=True)
+    fine_ppw: tuple[float, ...] = param((14.0, 18.0), "mesh-convergence levels of the best "
+                                        "and the most robust design (after ppw)", lo=4)
     grid_step: float = param(0.05, "spacing of the field grids in the figure", unit="m", lo=0,
                              lo_open=True)
 
@@ -135,6 +143,34 @@ def _row(r: dict | None) -> dict:
     return {k: (np.nan if r is None else float(r[k])) for k in _KEYS}
 
 
+def _num(r: dict | None, k: str) -> float:
+    return np.nan if r is None else float(r[k])
+
+
+def _describe(r: dict, prefix: str) -> dict:
+    """Headline numbers and the spec of one evaluated design, keys ``<prefix>_...``."""
+    spec = r["design"].spec
+    out = {f"{prefix}_{k}": float(r[k]) for k in ("ratio", "s_object", "s_cloak",
+                                                   "object_height_m", "half_base_m",
+                                                   "cloak_height_m", "c", "impedance_ratio")}
+    out[f"{prefix}_spec"] = dict(a=spec.a, clearance=spec.clearance, t=spec.t,
+                                 hole_diameter=spec.hole_diameter, hole_pitch=spec.hole_pitch,
+                                 member_c=spec.member_c, n_plates=spec.n_plates, d=spec.d)
+    return out
+
+
+def _candidates(p: DesignStudyParams) -> list[tuple[str, dict]]:
+    """The explicit candidate designs of the case: (label, evaluate_design keywords)."""
+    cols = dict(t=p.candidate_t, hole_diameter=p.candidate_hole_diameter,
+                hole_pitch=p.candidate_hole_pitch, member_scale=p.candidate_member_scale)
+    n = len(p.candidate_labels)
+    for k, v in cols.items():
+        if len(v) != n:
+            raise ValueError(f"candidate_{k} has {len(v)} entries, candidate_labels has {n}: "
+                             "give one value per candidate")
+    return [(lab, {k: v[i] for k, v in cols.items()}) for i, lab in enumerate(p.candidate_labels)]
+
+
 def _vars(rows: list[dict], dims: tuple[str, ...], shape: tuple[int, ...], prefix: str) -> dict:
     out = {}
     for k in _KEYS:
@@ -155,7 +191,7 @@ class CloakDesignStudy:
         opts = p.options(ctx.quick)
         cache: dict = {}
         failures: list[str] = []
-        n = 2 if ctx.quick else None
+        cands = _candidates(p)[: 2 if ctx.quick else None]
 
         def ev(label, **kw):
             try:
@@ -167,7 +203,7 @@ class CloakDesignStudy:
         ref = ev("reference", a=p.reference_a, clearance=p.reference_clearance)
         if ref is None:
             raise ValueError(f"the reference design cannot be built: {failures[-1]}")
-        holes = list(p.map_hole_diameters)[:n]
+        holes = list(p.map_hole_diameters)[: 1 if ctx.quick else None]
         scales = list(p.map_member_scales)[: 1 if ctx.quick else None]
         grid = [[ev(f"map d_h={h:g}, scale={s:g}", hole_diameter=h, member_scale=s)
                  for s in scales] for h in holes]
@@ -176,65 +212,108 @@ class CloakDesignStudy:
         if not flat:
             raise ValueError(f"no design of the map could be built: {failures}")
         _, ib, jb = min(flat)
-        best_kw = dict(hole_diameter=holes[ib], member_scale=scales[jb])
-        candidates = [(grid[ib][jb]["ratio"], "map", dict(best_kw))]
+        map_kw = dict(hole_diameter=holes[ib], member_scale=scales[jb])
+        designs = [(grid[ib][jb]["ratio"], "map", dict(map_kw))]
         lines = {}
         for dim, values in (("a", p.line_a), ("t", p.line_t), ("hole_pitch", p.line_hole_pitch)):
-            values = list(values)[: (1 if dim == "a" else 0) if ctx.quick else None]
-            rs = [ev(f"line {dim}={v:g}", **{**best_kw, dim: v}) for v in values]
+            values = [] if ctx.quick else list(values)
+            rs = [ev(f"line {dim}={v:g}", **{**map_kw, dim: v}) for v in values]
             lines[dim] = (values, rs)
-            candidates += [(r["ratio"], f"line {dim}", {**best_kw, dim: v})
-                           for v, r in zip(values, rs, strict=True) if r is not None]
-        ratio_best, stage, kw_best = min(candidates, key=lambda c: c[0])
+            designs += [(r["ratio"], f"line {dim}", {**map_kw, dim: v})
+                        for v, r in zip(values, rs, strict=True) if r is not None]
         step = p.grid_step * (2 if ctx.quick else 1)
-        best = evaluate_design(p, lay, opts, p.model, grid_step=step, **kw_best)
+        # candidates keep their field grids: the best design is usually one of them
+        cand_rows = [ev(f"candidate {lab}", grid_step=step, **kw) for lab, kw in cands]
+        labels = [f"candidate {lab}" for lab, _ in cands]
+        designs += [(r["ratio"], lab, dict(kw))
+                    for lab, (_, kw), r in zip(labels, cands, cand_rows, strict=True)
+                    if r is not None]
+        _, stage, kw_best = min(designs, key=lambda c: c[0])
+        best = (cand_rows[labels.index(stage)] if stage in labels
+                else evaluate_design(p, lay, opts, p.model, grid_step=step, **kw_best))
         design = best["design"]
-        robust = self._robustness(p, ctx, design, lay, opts)
-        fine_opts = p.options(False, ppw=(10.0 if ctx.quick else p.fine_ppw),
-                              h_plate=p.h_plate * opts.ppw / (10.0 if ctx.quick
-                                                              else p.fine_ppw))
-        fine = evaluate_design(p, lay, fine_opts, p.model, **kw_best)
+        # every candidate over the band (the best's band reused when it is a candidate);
+        # the most robust design: the lowest worst case
+        bands = [self._robustness(p, ctx, r["design"], lay, opts) if r is not None else None
+                 for r in cand_rows]
+        robust = (bands[labels.index(stage)] if stage in labels
+                  else self._robustness(p, ctx, design, lay, opts))
+        pool = [(robust["ratio"].max(), stage, kw_best, best, robust)]
+        pool += [(b["ratio"].max(), f"candidate {lab}", kw, r, b)
+                 for (lab, kw), r, b in zip(cands, cand_rows, bands, strict=True)
+                 if r is not None]
+        _, rstage, kw_rob, rob, rband = min(pool, key=lambda c: c[0])
+        levels = (opts.ppw,) + ((10.0,) if ctx.quick else tuple(p.fine_ppw))
+        mesh = {"best": self._mesh(p, lay, opts, levels, kw_best, best)}
+        if not ctx.quick:
+            mesh["robust"] = self._mesh(p, lay, opts, levels, kw_rob, rob)
 
-        spec = design.spec
         summary = dict(
             model=p.model, frequency_hz=p.frequency,
             incidence_deg=float(np.rad2deg(p.incidence)), ppw=opts.ppw,
             reference_ratio=ref["ratio"], reference_s_object=ref["s_object"],
             reference_s_cloak=ref["s_cloak"], reference_object_height_m=ref["object_height_m"],
             reference_half_base_m=ref["half_base_m"],
-            best_ratio=best["ratio"], best_s_object=best["s_object"],
-            best_s_cloak=best["s_cloak"], best_stage=stage,
-            best_object_height_m=best["object_height_m"], best_half_base_m=best["half_base_m"],
-            best_cloak_height_m=best["cloak_height_m"], best_c=best["c"],
-            best_impedance_ratio=best["impedance_ratio"],
-            best_member_scale=kw_best["member_scale"],
-            best_spec=dict(a=spec.a, clearance=spec.clearance, t=spec.t,
-                           hole_diameter=spec.hole_diameter, hole_pitch=spec.hole_pitch,
-                           member_c=spec.member_c, n_plates=spec.n_plates, d=spec.d),
+            **_describe(best, "best"), best_stage=stage,
+            best_member_scale=kw_best.get("member_scale", 1.0),
             best_reaches_target=bool(best["ratio"] <= 0.3),
             map_best_ratio=float(grid[ib][jb]["ratio"]),
             map_ratio_min=float(min(flat)[0]), map_ratio_max=float(max(flat)[0]),
-            n_points=1 + sum(len(r) for r in grid) + sum(len(v[0]) for v in lines.values()),
+            candidate_labels=[lab for lab, _ in cands],
+            candidate_ratio=[_num(r, "ratio") for r in cand_rows],
+            candidate_object_height_m=[_num(r, "object_height_m") for r in cand_rows],
+            candidate_worst_ratio=[np.nan if b is None else float(b["ratio"].max())
+                                   for b in bands],
+            candidate_mean_ratio=[np.nan if b is None else float(b["ratio"].mean())
+                                  for b in bands],
+            n_points=1 + sum(len(r) for r in grid) + sum(len(v[0]) for v in lines.values())
+            + len(cands),
             n_failed=len(failures), failures=failures,
             robust_ratio_min=float(np.nanmin(robust["ratio"])),
             robust_ratio_max=float(np.nanmax(robust["ratio"])),
+            robust_ratio_mean=float(np.nanmean(robust["ratio"])),
             robust_ratio_at_f0=float(robust["ratio_f0"]),
             robust_frequencies_hz=robust["freqs"].tolist(),
             robust_incidences_deg=np.rad2deg(robust["angles"]).round(3).tolist(),
-            fine_ppw=fine_opts.ppw, fine_ratio=fine["ratio"], fine_s_object=fine["s_object"],
-            fine_s_cloak=fine["s_cloak"],
-            mesh_change_ratio=abs(fine["ratio"] - best["ratio"]) / fine["ratio"],
-            mesh_change_s_cloak=abs(fine["s_cloak"] - best["s_cloak"]) / fine["s_cloak"],
-            mesh_change_s_object=abs(fine["s_object"] - best["s_object"]) / fine["s_object"],
-            residual_max=max(best["residual"], fine["residual"]),
+            **_describe(rob, "robust_best"), robust_best_stage=rstage,
+            robust_best_member_scale=kw_rob.get("member_scale", 1.0),
+            robust_best_worst=float(rband["ratio"].max()),
+            robust_best_mean=float(rband["ratio"].mean()),
+            robust_best_min=float(rband["ratio"].min()),
+            robust_best_reaches_target=bool(rband["ratio"].max() <= 0.3),
+            mesh_ppw=list(levels),
+            residual_max=max(best["residual"], *(r["residual"] for r in cand_rows
+                                                 if r is not None)),
         )
-        ds = self._dataset(p, grid, holes, scales, lines, robust, best, ref)
+        for name, m in mesh.items():
+            pre = "" if name == "best" else "robust_"
+            summary.update({f"{pre}mesh_{k}": m[k] for k in ("ratio", "s_cloak", "s_object")})
+            fin = m["ratio"][-1]
+            summary[f"{pre}mesh_change_ratio"] = abs(m["ratio"][0] - fin) / fin
+            summary[f"{pre}mesh_change_s_cloak"] = abs(m["s_cloak"][0] - m["s_cloak"][-1]) \
+                / m["s_cloak"][-1]
+            summary[f"{pre}mesh_change_s_object"] = abs(m["s_object"][0] - m["s_object"][-1]) \
+                / m["s_object"][-1]
+            summary[f"{pre}fine_ratio"] = fin
+        ds = self._dataset(p, grid, holes, scales, lines, robust, best, ref, cands, cand_rows,
+                           bands, rband, mesh, levels)
         lines_xy, _, _ = plate_polylines(design) if design.stack is not None else ([], [], None)
         fields = self._fields(p, best, design)
         summary["pipeline_wall_s"] = time.perf_counter() - t0
         figs = dict(design_map=figures.design_map_figure(ds, summary),
-                    best_fields=figures.fields_figure(fields, design, lines_xy))
+                    best_fields=figures.fields_figure(fields, design, lines_xy),
+                    candidates=candidates_figure(ds, summary))
         return PipelineResult(ds, summary, figs)
+
+    @staticmethod
+    def _mesh(p, lay, opts, levels, kw, first) -> dict:
+        """s_object, s_cloak and the ratio at 300 Hz over the mesh levels (h_plate scaled
+        with ppw); the first level is ``first`` (already solved)."""
+        rows = [first]
+        for q in levels[1:]:
+            o = p.options(False, ppw=q, h_plate=p.h_plate * opts.ppw / q)
+            rows.append(evaluate_design(p, lay, o, p.model, **kw))
+        return {k: [float(r[k]) for r in rows] for k in ("ratio", "s_cloak", "s_object")}
 
     def _robustness(self, p, ctx, design, lay, opts):
         """s_object and s_cloak of ``design`` over the robustness frequencies and angles."""
@@ -243,27 +322,14 @@ class CloakDesignStudy:
         if ctx.quick:  # the lowest frequency and the one nearest f0; two angles
             freqs = np.unique(freqs[[0, int(np.argmin(np.abs(freqs - p.frequency)))]])
             angles = angles[:2]
-        ks = wavenumber(freqs)
-        bgs = [WithImage(GaussianBeam(a, p.waist)) for a in angles]
-        out = {}
-        for name, scene in (("object", object_scene(design, lay)),
-                            ("cloak", cloak_scene(design, lay, p.model))):
-            system = HelmholtzSystem(mesh_for(scene, freqs.max(), opts), opts, float(ks.min()))
-            x, y = observation_points(scene.observation, p.obs_step)
-            P, valid = probe_matrix(system, x, y)
-            if not valid.all():
-                raise ValueError("observation region leaves the fluid domain")
-            r = sweep(system, ks, bgs, P, method="direct")
-            refl = sample_fields(x, 2.0 * bgs[0].ground - y, ks, [b.field for b in bgs])[0]
-            out[name] = np.array([[cloak_metric(r.values[i, j], refl[i, :, j])
-                                   for j in range(angles.size)] for i in range(freqs.size)])
-        ratio = out["cloak"] / out["object"]
+        r = band_ratio(design, lay, p.model, freqs, angles, opts, p.obs_step)
         i0 = int(np.argmin(np.abs(freqs - p.frequency)))
         j0 = int(np.argmin(np.abs(angles - p.incidence)))
-        return dict(freqs=freqs, angles=angles, s_object=out["object"], s_cloak=out["cloak"],
-                    ratio=ratio, ratio_f0=ratio[i0, j0])
+        return dict(freqs=freqs, angles=angles, s_object=r["s_object"], s_cloak=r["s_cloak"],
+                    ratio=r["ratio"], ratio_f0=r["ratio"][i0, j0])
 
-    def _dataset(self, p, grid, holes, scales, lines, robust, best, ref):
+    def _dataset(self, p, grid, holes, scales, lines, robust, best, ref, cands, cand_rows,
+                 bands, rband, mesh, levels):
         rows = [_row(r) for row in grid for r in row]
         data = _vars(rows, ("hole_diameter", "member_scale"), (len(holes), len(scales)), "map_")
         coords = dict(hole_diameter=("hole_diameter", np.array(holes), dict(units="m")),
@@ -273,11 +339,34 @@ class CloakDesignStudy:
             cd = f"line_{dim}"
             coords[cd] = (cd, np.array(values), dict(units="m"))
             data.update(_vars([_row(r) for r in rs], (cd,), (len(values),), f"{cd}_"))
+        band_dims = ("robust_frequency", "robust_incidence")
         coords.update(robust_frequency=("robust_frequency", robust["freqs"], dict(units="Hz")),
-                      robust_incidence=("robust_incidence", robust["angles"], dict(units="rad")))
+                      robust_incidence=("robust_incidence", robust["angles"], dict(units="rad")),
+                      candidate=("candidate", [lab for lab, _ in cands]),
+                      ppw_level=("ppw_level", np.array(levels),
+                                 dict(long_name="mesh points per wavelength")))
         for k in ("s_object", "s_cloak", "ratio"):
-            data[f"robust_{k}"] = (("robust_frequency", "robust_incidence"), robust[k],
+            data[f"robust_{k}"] = (band_dims, robust[k],
                                    dict(long_name=f"{k} of the best design"))
+        data["robust_best_ratio"] = (band_dims, rband["ratio"],
+                                     dict(long_name="s_cloak / s_object of the most robust "
+                                          "design (lowest worst case)"))
+        data.update(_vars([_row(r) for r in cand_rows], ("candidate",), (len(cands),),
+                          "candidate_"))
+        for k in ("t", "hole_diameter", "hole_pitch", "member_scale"):
+            data[f"candidate_{k}"] = (("candidate",), np.array([kw[k] for _, kw in cands]),
+                                      dict(units="" if k == "member_scale" else "m"))
+        nf, na = robust["freqs"].size, robust["angles"].size
+        data["candidate_band_ratio"] = (
+            ("candidate",) + band_dims,
+            np.array([b["ratio"] if b is not None else np.full((nf, na), np.nan)
+                      for b in bands]).reshape(len(cands), nf, na),
+            dict(long_name="s_cloak / s_object of each candidate over the band"))
+        for name, m in mesh.items():
+            pre = "mesh" if name == "best" else "robust_mesh"
+            for k in ("ratio", "s_cloak", "s_object"):
+                data[f"{pre}_{k}"] = (("ppw_level",), np.array(m[k]),
+                                      dict(long_name=f"{k} of the {name} design, 300 Hz"))
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(model=p.model, frequency_hz=p.frequency, time_convention=TIME_CONVENTION,
                         best_ratio=best["ratio"], reference_ratio=ref["ratio"])

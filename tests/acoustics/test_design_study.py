@@ -58,20 +58,111 @@ def test_design_study_headline(study):
     # the paper-geometry reference reproduces the acoustic_cloak result (0.48 at ppw 10;
     # docs/acoustics.md): the study's reference is the same design, not a new one
     assert s["reference_ratio"] == pytest.approx(0.476, abs=0.02)
-    # documented headline (docs/acoustics.md, "Design study"): finer Miura panels that fill
-    # the layers' chords bring the ratio from 0.48 to ~0.35 at the same object size; the
-    # 0.3 target is NOT reached by any design of the study
-    assert s["best_ratio"] < 0.8 * s["reference_ratio"]
-    assert 0.3 < s["best_ratio"] < 0.4
-    assert s["best_reaches_target"] is False
+    # documented headline (docs/acoustics.md, "Design study"): 2.5 cm Miura panels that fill
+    # the layers plus the inertance valley found by the combined search (2.5 mm plates with
+    # the paper's 8 mm holes at 5 cm, matched member) reach the issue's target at 300 Hz /
+    # 45 deg: 0.2956 at ppw 10 (0.2956 at the quick ppw 8), 0.2939 at ppw 18
+    assert s["best_stage"].startswith("candidate")
+    assert s["best_ratio"] < 0.3
+    assert s["best_reaches_target"] is True
+    assert s["best_ratio"] < 0.7 * s["reference_ratio"]
+    # ... for an object of nearly the paper's size (H1 0.728 m vs 0.754 m)
     assert s["best_object_height_m"] >= 0.95 * s["reference_object_height_m"]
-    # robustness sweep: its 300 Hz / 45 deg entry (on the 320 Hz mesh) is the same number
-    assert s["robust_ratio_at_f0"] == pytest.approx(s["best_ratio"], rel=0.05)
+    # robustness sweep: its 300 Hz / 45 deg entry is the same number
+    assert s["robust_ratio_at_f0"] == pytest.approx(s["best_ratio"], rel=0.02)
     assert s["robust_ratio_max"] >= s["robust_ratio_at_f0"] >= s["robust_ratio_min"]
-    # mesh convergence of the best design (quick: ppw 8 -> 10)
-    assert s["mesh_change_ratio"] < 0.05
+    # the point optimum is fragile: it is not <= 0.3 over the band (quick: 280, 300 Hz x
+    # 40, 45 deg; full 280..320 x 40..50: 0.26..0.61), and no candidate's worst case is
+    # (the band of the quick run is a subset of the full band, so this implies the full one)
+    assert s["robust_ratio_max"] > 0.3
+    assert s["robust_best_reaches_target"] is False
+    finite = [w for w in s["candidate_worst_ratio"] if np.isfinite(w)]
+    assert s["robust_best_worst"] == pytest.approx(min(finite + [s["robust_ratio_max"]]))
+    assert s["robust_best_worst"] == pytest.approx(float(ds.robust_best_ratio.max()))
+    # every design the case accepts keeps the object above 0.7 of the paper's
+    assert min(s["candidate_object_height_m"]) >= 0.7 * s["reference_object_height_m"]
+    # mesh convergence of the best design (quick: ppw 8 -> 10; full 10 -> 14 -> 18: 0.6 %)
+    assert s["mesh_change_ratio"] < 0.02
     assert s["n_failed"] == len(s["failures"])
     assert s["residual_max"] < 1e-10
     assert np.isfinite(ds.map_ratio.values).all()
-    for fig in ("design_map", "best_fields"):
+    for fig in ("design_map", "best_fields", "candidates"):
         assert (out / "figures" / f"{fig}.png").is_file()
+
+
+# --- combined search (cases/cloak_design_search.toml, acoustics.design_search) -------------
+
+SEARCH = CASE.parent / "cloak_design_search.toml"
+
+
+@pytest.fixture(scope="module")
+def search(tmp_path_factory):
+    out = run_case(SEARCH, out=tmp_path_factory.mktemp("search"), quick=True, progress=False)
+    return out, json.loads((out / "summary.json").read_text()), xr.open_dataset(
+        out / "result.nc", engine="h5netcdf")
+
+
+@pytest.mark.slow  # the search case's quick run: ~15 s
+def test_search_band_entry_is_the_point_solve(search):
+    """The search reads its point objective from the band sweep (one mesh for the highest
+    band frequency, sweep factorisations); a single 300 Hz solve of the same design on its
+    own mesh (design_study.evaluate_design, the map's route) gives the same ratio."""
+    from acoustics.design_search import DesignSearchParams, _spec
+    from acoustics.design_study import evaluate_design
+    from origami_core.cases import load_case, parse_params
+
+    _, s, _ = search
+    p = parse_params(DesignSearchParams, load_case(SEARCH).params)
+    x = {k: s[f"best_point_{k}"] for k in ("t", "hole_diameter", "hole_pitch", "member_scale")}
+    spec, _ = _spec(p, x)
+    r = evaluate_design(p, p.layout(), p.options(True), "impedance", t=spec.t,
+                        hole_diameter=spec.hole_diameter, hole_pitch=spec.hole_pitch,
+                        member_c=spec.member_c)
+    # different meshes (300 vs 320 Hz sizing) of the same scenes: well within 2 %
+    assert r["s_object"] == pytest.approx(s["best_point_s_object"], rel=0.02)
+    assert r["ratio"] == pytest.approx(s["best_point_point"], rel=0.02)
+    assert r["object_height_m"] == pytest.approx(s["best_point_object_height_m"], rel=1e-12)
+
+
+@pytest.mark.slow
+def test_search_quick_run(search):
+    out, s, ds = search
+    # the exclusion threshold is 0.7 of the paper-geometry object (H1 = 0.754 m, docs)
+    assert s["reference_object_height_m"] == pytest.approx(0.754, abs=0.001)
+    assert s["min_object_height_m"] == pytest.approx(0.7 * s["reference_object_height_m"])
+    # quick: one grid point, each refinement its start plus one new design
+    assert s["n_grid_solved"] == 1 and s["n_refine"] == {"point": 2, "worst": 2}
+    assert s["n_solved"] == 3 and s["n_failed"] == 0
+    start = ds.refine_point.sel(refine="point").values[0]
+    assert start == pytest.approx(float(np.nanmin(ds.grid_point.values)))
+    assert s["best_point_point"] == pytest.approx(float(np.nanmin(ds.refine_point.values)))
+    assert s["best_worst_worst"] <= s["grid_best_worst"]
+    assert s["best_point_object_height_m"] >= s["min_object_height_m"]
+    assert s["residual_max"] < 1e-10
+    assert (out / "figures" / "search.png").is_file()
+
+
+def test_pitch_enters_through_the_inertance():
+    """Hole diameter and pitch enter the impedance plate model only through the unit-cell
+    inertance ell (and the porosity in kappa, t (1 - phi): < 0.1 % here): at the same
+    triangle, 6 mm holes at 4 cm and the hole at 6 cm with the same FEM ell give the same
+    s_cloak; the same 6 mm hole at 6 cm (a different ell) does not."""
+    from scipy.optimize import brentq
+
+    from acoustics.design_study import DesignStudyParams, evaluate_design
+    from acoustics.unitcell import plate_cell
+
+    p = DesignStudyParams(a=0.025, clearance=0.005)
+    t = 0.001
+    ell0 = plate_cell("hole", p.d, t, 0.006, 0.04).ell
+    dh = brentq(lambda x: plate_cell("hole", p.d, t, x, 0.06).ell - ell0, 0.004, 0.02,
+                xtol=1e-7)
+    c = derive_design(p.spec(t=t, hole_diameter=0.006, hole_pitch=0.04),
+                      build_stack=False).info["c"]
+    lay, opts, cache = p.layout(), p.options(True), {}  # one triangle: one object solve
+    base, same, other = (evaluate_design(p, lay, opts, t=t, hole_diameter=h, hole_pitch=P,
+                                         member_c=c, cache=cache)
+                         for h, P in ((0.006, 0.04), (dh, 0.06), (0.006, 0.06)))
+    assert len(cache) == 1
+    assert same["s_cloak"] == pytest.approx(base["s_cloak"], rel=2e-3)
+    assert abs(other["s_cloak"] / base["s_cloak"] - 1) > 0.05
