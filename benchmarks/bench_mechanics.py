@@ -172,7 +172,7 @@ def sweep(n_eta: int, reps: int) -> None:
 
 
 def stack_scaling(layers: tuple[int, ...], n_cells: int, n_inc: int,
-                  explicit_max_flops: float = 3e10, modified: bool = True) -> None:
+                  explicit_max_flops: float = 1.5e11, modified: bool = True) -> None:
     """Time per Newton step of stacks of ``layers`` layers of n_cells x n_cells cells."""
     link = Link(np.deg2rad(60), 0.02)
     dof, step, factor, superlu = [], [], [], []

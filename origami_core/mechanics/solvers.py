@@ -130,6 +130,7 @@ class _Layouts:
             if best is None or kd < best[0]:
                 best = (kd, perm, ip, (kd + lo - hi) + hi * (kd + 1))
         self.kd, self.perm, self.iperm, self.band_pos = best
+        self.natural = bool(np.array_equal(self.perm, np.arange(n)))
         self._buffers: dict[str, Array] = {}
         self.choice: str | None = None  # the method "auto" settled on by timing
         self.probe_s: dict[str, float] = {}  # those timings [s]
@@ -236,6 +237,9 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
         if info == 0:
             _check_pivots(c[kd] ** 2, what, rcond)
             perm, ip = lay.perm, lay.iperm
+            if lay.natural:
+                return Factorization("banded-cholesky",
+                                     _threaded(lambda b: _pbtrs(c, b, lower=0)[0]), True)
             return Factorization("banded-cholesky",
                                  _threaded(lambda b: _pbtrs(c, b[perm], lower=0)[0][ip]), True)
         if n**3 / 3.0 <= DENSE_MAX_FLOPS:  # small: dense LU beats SuperLU's set-up
