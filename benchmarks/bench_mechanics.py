@@ -85,10 +85,14 @@ def _path_line(res, ref=None) -> str:
             f"{st['rejected']} chord steps undone; {1e3 * res.wall_s / n_it:.2f} ms per "
             f"iteration, {1e3 * res.wall_s / st['tangents']:.2f} ms per factorisation")
     if ref is not None:
-        u = np.abs(ref.x[-1] - ref.x[0]).max()
-        line += (f"; vs Newton: max |x - x_N| / max |u_N| = "
-                 f"{np.abs(res.x - ref.x).max() / u:.1e}, max |lam - lam_N| / max |lam_N| = "
-                 f"{np.abs(res.lam - ref.lam).max() / np.abs(ref.lam).max():.1e}")
+        k = min(res.lam.size, ref.lam.size)  # increments both paths have
+        u = np.abs(ref.x[k - 1] - ref.x[0]).max()
+        dlam = np.abs(res.lam[:k] - ref.lam[:k]).max() / np.abs(ref.lam).max()
+        line += (f"; vs Newton over {k - 1} increments: max |x - x_N| / max |u_N| = "
+                 f"{np.abs(res.x[:k] - ref.x[:k]).max() / u:.1e}, max |lam - lam_N| / "
+                 f"max |lam_N| = {dlam:.1e}")
+        if res.lam.size != ref.lam.size:
+            line += f" (paths of {res.n_increments} and {ref.n_increments} increments)"
     return line
 
 

@@ -196,3 +196,54 @@ def test_reused_factorisation_buffers_are_per_slot():
         assert np.abs(asm.csc(d1) @ f1.solve(b) - b).max() < 1e-8 * np.abs(b).max()
         f2 = factorize_data(asm, d2, method=method, reuse_buffer="a")
         assert np.abs(asm.csc(d2) @ f2.solve(b) - b).max() < 1e-8 * np.abs(b).max()
+
+
+def test_modified_corrector_follows_the_newton_path_with_fewer_factorisations():
+    """corrector="modified" (chord steps on the factorisation in use, undone when they
+    contract by less than refresh_rate) solves the same constraint as the Newton corrector:
+    the same increments to within 100 tol (relative to the path's largest displacement),
+    with fewer factorisations; and it traces the exact von Mises snap-through."""
+    m = mesh_sheet(CELL, 6, 6, theta=np.deg2rad(5.0))
+    fixed = np.zeros((m.model.n_nodes, 3), bool)
+    fixed[m.node(0, 0, 0)] = True
+    fixed[m.node(0, 0, 2), [0, 2]] = True
+    fixed[m.node(0, 6, 0), 2] = True
+    P = np.zeros((m.model.n_nodes, 3))
+    P[[n for n, (i, _) in zip(m.layer_vertex_nodes[0], m.layer_vertex_ij[0], strict=True)
+       if i == 6], 0] = -1.0
+    tol = 1e-8
+    r = {c: mgdcm(m.model, ~fixed.ravel(), lambda x, dx: P.ravel(), n_steps=20, lam0=0.01,
+                  tol=tol, corrector=c) for c in ("newton", "modified")}
+    newton, mod = r["newton"], r["modified"]
+    assert mod.converged and mod.n_increments == newton.n_increments == 20
+    u = np.abs(newton.x[-1] - newton.x[0]).max()
+    assert np.abs(mod.x - newton.x).max() < 100 * tol * u
+    assert np.abs(mod.lam - newton.lam).max() < 100 * tol * np.abs(newton.lam).max()
+    assert mod.stats["tangents"] < newton.stats["tangents"] and mod.stats["forces"] > 0
+    # the von Mises truss through its limit point: lam(y) = 2 k (L0 - L) y / L exactly
+    from origami_core.mechanics import BarHingeModel
+
+    k, h = 1e3, 0.3
+    model = BarHingeModel(X0=np.array([[-1.0, 0, 0], [1.0, 0, 0], [0.0, h, 0]]),
+                          bars=[[0, 2], [1, 2]], k_bar=[k, k], hinges=np.zeros((0, 4), int),
+                          k_hinge=[], hinge_kind=[])
+    free = np.zeros((3, 3), bool)
+    free[2, 1] = True
+    Pv = np.zeros(9)
+    Pv[7] = -1.0
+    res = mgdcm(model, free.ravel(), lambda x, dx: Pv, n_steps=80, lam0=5.0, tol=1e-10,
+                corrector="modified")
+    y = res.x[:, 2, 1]
+    L = np.sqrt(1 + y**2)
+    lam_exact = 2 * k * (np.sqrt(1 + h**2) - L) * y / L
+    assert np.allclose(res.lam, lam_exact, atol=1e-8 * np.abs(lam_exact).max())
+    assert y.min() < -0.1
+
+
+def test_mgdcm_rejects_bad_corrector_options():
+    m, _, free = _sheet_state(4)
+    with pytest.raises(ValueError, match="corrector"):
+        mgdcm(m.model, free, lambda x, dx: np.zeros(m.model.n_dof), corrector="chord")
+    with pytest.raises(ValueError, match="refresh_rate"):
+        mgdcm(m.model, free, lambda x, dx: np.zeros(m.model.n_dof), corrector="modified",
+              refresh_rate=1.5)
