@@ -204,7 +204,12 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
             lay.choice = "superlu"
             return fb
         fs = _factorize(lay, asm, data, what, rcond, "superlu", reuse_buffer)
-        lay.probe_s = {"banded": t1 - t0, "superlu": time.perf_counter() - t1}
+        t2 = time.perf_counter()
+        tb, ts = t1 - t0, t2 - t1
+        if ts < tb < 2.0 * ts:  # close: time banded again on its now allocated buffer
+            fb = _factorize(lay, asm, data, what, rcond, "banded", reuse_buffer)
+            tb = min(tb, time.perf_counter() - t2)
+        lay.probe_s = {"banded": tb, "superlu": ts}
         lay.choice = min(lay.probe_s, key=lay.probe_s.get)
         return fb if lay.choice == "banded" else fs
 
