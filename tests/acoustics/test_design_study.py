@@ -102,7 +102,6 @@ def search(tmp_path_factory):
         out / "result.nc", engine="h5netcdf")
 
 
-@pytest.mark.slow  # the search case's quick run: ~15 s
 def test_search_band_entry_is_the_point_solve(search):
     """The search reads its point objective from the band sweep (one mesh for the highest
     band frequency, sweep factorisations); a single 300 Hz solve of the same design on its
@@ -124,7 +123,6 @@ def test_search_band_entry_is_the_point_solve(search):
     assert r["object_height_m"] == pytest.approx(s["best_point_object_height_m"], rel=1e-12)
 
 
-@pytest.mark.slow
 def test_search_quick_run(search):
     out, s, ds = search
     # the exclusion threshold is 0.7 of the paper-geometry object (H1 = 0.754 m, docs)
