@@ -11,8 +11,8 @@ height ``H1`` and half-base ``w`` next to ``s_object``, ``s_cloak`` and the
 ratio (the cloak thickness across the plates is fixed, ``n_plates d``, so a
 point that shrinks the ratio by shrinking the object says so).
 
-Stages (``ctx.quick``: two hole diameters at the first member scale, one panel
-length, no thickness or pitch line, two frequencies and two angles):
+Stages (``ctx.quick``: one map point, no lines, the first two candidates, a
+2 x 2 band, mesh check ppw 8 -> 10 of the best design only):
 
 1. ``reference``: the paper-geometry design of ``acoustic_cloak`` (Miura panel
    ``reference_a``, ``reference_clearance``), for comparison.
@@ -23,10 +23,14 @@ length, no thickness or pitch line, two frequencies and two angles):
    whole-panel plates fill their layer's chord), plate thickness ``t``, hole
    pitch (each with the member scale of the best point applied to its own
    matched member).
-4. The overall best design: s over ``robust_frequencies`` x
-   ``robust_incidences`` (one mesh for the highest frequency, one
-   factorisation per frequency for every angle: :func:`acoustics.band.band_ratio`),
-   s at ``fine_ppw`` (mesh convergence), and its fields for the figure.
+4. ``candidates``: explicit designs (``candidate_*``: t, hole diameter, pitch,
+   member scale), e.g. the optima of :mod:`acoustics.design_search`.
+5. The best design (lowest ratio at ``frequency``, ``incidence`` over stages
+   1-4) and every candidate over ``robust_frequencies`` x ``robust_incidences``
+   (one mesh for the highest frequency, one factorisation per frequency for
+   every angle: :func:`acoustics.band.band_ratio`); the most robust design (the
+   lowest worst case over that band); both at ``ppw`` and ``fine_ppw`` (mesh
+   convergence); the best design's fields for the figure.
 
 The points are independent FEM solves of different meshes (about 1 s each on
 the shared two-core machine); the object solve is reused between points with
