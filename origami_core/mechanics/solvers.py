@@ -361,7 +361,7 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
           record: Callable[[Array], dict[str, float]] | None = None,
           on_failure: str = "raise", x0: Array | None = None, method: str = "auto",
           target_iter: int | None = None, max_growth: float = 2.0,
-          corrector: str = "newton", refresh_rate: float = 0.25) -> PathResult:
+          corrector: str = "newton", refresh_rate: float = 0.5) -> PathResult:
     """Trace the equilibrium path of ``model`` under a proportional load by MGDCM.
 
     Parameters
@@ -386,13 +386,17 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
     corrector : "newton" (a fresh tangent, assembled and factorised, every corrector
         iteration) or "modified" (chord steps: the factorisation in use, first the
         predictor's, serves the next corrector step and only the internal force is
-        evaluated; a chord step that does not reduce the residual by ``refresh_rate``
-        is undone and replaced by a Newton step with a fresh tangent at the point it
-        started from, whose factorisation then serves the next chord steps).  Both
-        solve the same constraint (corrector orthogonal to the increment's first
-        predictor), so they converge to the same points within ``tol``; the converged
-        state's tangent is assembled for the next predictor in both.  Chord steps pay
-        off where a factorisation costs many force evaluations (large models).
+        evaluated).  A chord step that does not reduce the residual is undone and
+        replaced by a Newton step with a fresh tangent where it started (after such a
+        failure of the predictor's chord the next 8 increments start with a Newton
+        step); one that reduces it by a ratio rho is kept, and chords continue while
+        rho <= ``refresh_rate`` and the number of chords still needed at that rate,
+        log(tol / res) / log(rho), times the measured cost of a chord step stays below
+        the measured cost of a fresh Newton step; else a fresh tangent at the current
+        point.  Both correctors solve the same constraint (corrector orthogonal to the
+        increment's first predictor), so they converge to the same points within
+        ``tol``; the converged state's tangent is assembled for the next predictor in
+        both.  Chord steps pay off where a factorisation costs many force evaluations.
     refresh_rate : see ``corrector``; in (0, 1).
     """
     if on_failure not in ("raise", "stop"):
@@ -429,14 +433,16 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
     def tangent(xk: Array):
         t0 = time.perf_counter()
         f, data, asm = model.force_and_tangent_data(xk, free)
-        st["t_assembly_s"] += time.perf_counter() - t0
+        cost["assembly"] = time.perf_counter() - t0
+        st["t_assembly_s"] += cost["assembly"]
         st["assemblies"] += 1
         return f[free], data, asm
 
     def force(xk: Array) -> Array:
         t0 = time.perf_counter()
         f = model.force(xk)[free]
-        st["t_force_s"] += time.perf_counter() - t0
+        cost["force"] = time.perf_counter() - t0
+        st["t_force_s"] += cost["force"]
         st["forces"] += 1
         return f
 
@@ -455,6 +461,10 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
         st["t_solve_s"] += time.perf_counter() - t2
         return sol
 
+    # modified corrector: last measured costs [s] of a force evaluation, a chord step
+    # (force + solve) and a fresh Newton step (assembly + factorisation + solves)
+    cost = dict(force=0.0, chord=0.0, fresh=np.inf, assembly=0.0)
+    pred_chord_wait = 0  # increments left before the predictor's chord is tried again
     last = None  # (f_int, tangent data, assembler) at the last converged state
     uP11 = None  # predictor of the very first increment
     uP_prev = None
@@ -474,8 +484,12 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
             f_last, data0, asm = tangent(x)
         else:  # the converged state's tangent: the next predictor's (K does not depend on P)
             f_last, data0, asm = last
+        t_f = time.perf_counter()
         fac0 = factor(data0, asm, "predictor")
         sol = solve(fac0, P, lam * P - f_last)  # serves every step halving
+        if not np.isfinite(cost["fresh"]):  # until a corrector's fresh step is measured
+            cost["fresh"] = time.perf_counter() - t_f + cost["assembly"]
+        pred_chord_wait = max(pred_chord_wait - 1, 0)
         uP0, uR0 = sol[:, 0], sol[:, 1]
         for cut in range(max_cuts + 1):
             lam_k = lam
@@ -510,23 +524,35 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
                     last = (f_k, data, asm)
                     break
                 fresh = not modified
-                if chord_from is not None and res > refresh_rate * chord_from[3]:
-                    # the chord step contracted too little: undo it, fresh tangent there
-                    xk, lam_k, R, res = chord_from
-                    st["rejected"] += 1
+                if chord_from is not None:  # judge the last chord step
+                    rho = res / chord_from[3]
+                    if rho >= 1.0:  # no progress: undo it, fresh tangent where it started
+                        xk, lam_k, R, res = chord_from
+                        st["rejected"] += 1
+                        fresh = True
+                        if it == 3:  # the predictor's chord: skip it for a while
+                            pred_chord_wait = 8
+                    elif rho > refresh_rate or (np.log(tol / res) / np.log(rho)
+                                                * cost["chord"] > cost["fresh"]):
+                        fresh = True  # chords too slow for their cost: fresh tangent here
+                elif modified and it == 2 and pred_chord_wait > 0:
                     fresh = True
                 chord_from = None
                 try:
                     if fresh:
+                        t_f = time.perf_counter()
                         if data is None:
                             _, data, asm = tangent(xk)
                             st["refreshes"] += 1
                         fac = factor(data, asm, "corrector")
                         sol = solve(fac, P, R)
                         uP, uR = sol[:, 0], sol[:, 1]
+                        cost["fresh"] = time.perf_counter() - t_f
                     else:  # chord: the factorisation in use, only the residual is new
                         chord_from = (xk, lam_k, R, res)
+                        t_c = time.perf_counter()
                         uR = solve(fac, R)[:, 0]
+                        cost["chord"] = time.perf_counter() - t_c + cost["force"]
                 except ValueError:
                     break
                 dl = -float(uP1 @ uR) / float(uP1 @ uP)
