@@ -175,8 +175,8 @@ def _o(u: Array, v: Array) -> Array:
 
 
 def hinge_spring_tangent(xT: Array, hinges: IntArray, k: Array, phi0: Array,
-                         geometric: bool = True, work: HingeWork | None = None
-                         ) -> tuple[Array, Array, Array, Array]:
+                         geometric: bool = True, work: HingeWork | None = None,
+                         hT: IntArray | None = None) -> tuple[Array, Array, Array, Array]:
     """Rotational springs ``k/2 wrap(phi - phi0)^2``: moment, force and tangent blocks.
 
     Component-major layout as :func:`dihedral_blocks`.  Returns ``phi`` (n,) [rad],
@@ -185,12 +185,13 @@ def hinge_spring_tangent(xT: Array, hinges: IntArray, k: Array, phi0: Array,
     nine :data:`HINGE_BLOCKS` and, last, the wing-wing block ``k g_i g_l^T``.
 
     With ``geometric`` the blocks are 17 outer products of per-hinge vectors combined
-    by a constant matrix (:data:`_TERM_MAP`, one BLAS matrix product; see
+    by a constant matrix (``_TERM_MAP``, one BLAS matrix product; see
     :func:`_tangent_vectors`).  ``work`` (a :class:`HingeWork` for n hinges) holds the
     buffers, reused between calls: the returned blocks then live in ``work`` and are
-    overwritten by the next call with the same ``work``.
+    overwritten by the next call with the same ``work``.  ``hT``: ``hinges.T`` as a
+    contiguous array, if the caller keeps one.
     """
-    geo = _Geometry(xT, hinges)
+    geo = _Geometry(xT, hinges, hT)
     phi, grad = geo.angle(), geo.gradient()
     s = k * wrap_to_pi(phi - phi0)
     if not geometric:  # material part only: the ten outer products of the node gradients
@@ -198,17 +199,22 @@ def hinge_spring_tangent(xT: Array, hinges: IntArray, k: Array, phi0: Array,
         return phi, grad, s, g[_TP][:, :, None] * g[_TQ][:, None, :]
     if work is None:
         work = HingeWork(phi.size)
-    _tangent_vectors(geo, k, s, work.vec)
-    np.take(work.vec, _TERM_L, axis=0, out=work.left)
-    np.take(work.vec, _TERM_R, axis=0, out=work.right)
-    np.multiply(work.left[:, :, None], work.right[:, None, :], out=work.outer)
-    np.matmul(_TERM_MAP, work.outer.reshape(_TERM_MAP.shape[1], -1),
-              out=work.blocks.reshape(10, -1))
+    vec, O = work.vec, work.outer
+    _tangent_vectors(geo, k, s, vec)
+    t = 0
+    for side, group, where in _GROUPS:  # the outer products, four broadcasts
+        g = vec[group]
+        if where == "left":
+            np.multiply(vec[side][None, :, None], g[:, None, :], out=O[t:t + g.shape[0]])
+        else:
+            np.multiply(g[:, :, None], vec[side][None, None], out=O[t:t + g.shape[0]])
+        t += g.shape[0]
+    np.matmul(_TERM_MAP, O.reshape(_N_TERMS, -1), out=work.blocks.reshape(10, -1))
     return phi, grad, s, work.blocks
 
 
 class HingeWork:
-    """Reusable buffers of :func:`hinge_spring_tangent` for ``n`` hinges (2.7 kB per hinge).
+    """Reusable buffers of :func:`hinge_spring_tangent` for ``n`` hinges (2.3 kB per hinge).
 
     ``blocks``: an optional (10, 3, 3, n) C-contiguous array for the tangent blocks (e.g. a
     view of a larger buffer).  Reusing buffers avoids allocating large temporaries per
@@ -218,9 +224,7 @@ class HingeWork:
     def __init__(self, n: int, blocks: Array | None = None) -> None:
         self.n = n
         self.vec = np.empty((15, 3, n))
-        self.left = np.empty((_TERM_L.size, 3, n))
-        self.right = np.empty((_TERM_L.size, 3, n))
-        self.outer = np.empty((_TERM_L.size, 3, 3, n))
+        self.outer = np.empty((_N_TERMS, 3, 3, n))
         if blocks is None:
             blocks = np.empty((10, 3, 3, n))
         if blocks.shape != (10, 3, 3, n) or not blocks.flags.c_contiguous:
@@ -244,8 +248,12 @@ class HingeWork:
 #   ii = aa, ij = -(aa + ab), ik = ab + ac, jj = aa + ab + ba + bb,
 #   jk = -(ab + ac + bb + bc), jl = ac + bc, kk = bb + bc + cb + cc, kl = -(bc + cc),
 #   ll = cc, il = -ac      (ba = ab^T, bc = cb^T).
-# vector slots of _tangent_vectors (pairs computed together are adjacent)
-_M, _N, _U, _V, _W, _Z, _XAA, _XCC, _XAB, _XCB, _Y1, _Y2, _AV, _BZ, _XAC = range(15)
+# vector slots of _tangent_vectors, ordered so that the vectors paired with m and n form
+# contiguous (overlapping) ranges: m (x) [Xaa, Xac, Y1, Xab, V], n (x) [Y2, Xcc, Xcb, Z],
+# [Xab, V, U, AV] (x) m, [Xcb, Z, BZ, W] (x) n
+_M, _N, _XAA, _XAC, _Y1, _XAB, _V, _U, _AV, _Y2, _XCC, _XCB, _Z, _BZ, _W = range(15)
+_GROUPS = ((_M, slice(_XAA, _V + 1), "left"), (_N, slice(_Y2, _Z + 1), "left"),
+           (_M, slice(_XAB, _AV + 1), "right"), (_N, slice(_XCB, _W + 1), "right"))
 _EDGE = ("aa", "ab", "ba", "ac", "bb", "bc", "cb", "cc")
 _NODE_OF_EDGE = np.array([  # node block (TANGENT_BLOCKS order) <- edge blocks (_EDGE order)
     [1, 0, 0, 0, 0, 0, 0, 0],     # ii
@@ -258,19 +266,14 @@ _NODE_OF_EDGE = np.array([  # node block (TANGENT_BLOCKS order) <- edge blocks (
     [0, 0, 0, 0, 0, -1, 0, -1],   # kl
     [0, 0, 0, 0, 0, 0, 0, 1],     # ll
     [0, 0, 0, -1, 0, 0, 0, 0]], dtype=float)  # il
-_TERMS = (  # (edge block, left vector, right vector, sign): K_e += sign left right^T
-    ("aa", _M, _XAA, 1), ("aa", _U, _M, 1),
-    ("ab", _M, _XAB, 1), ("ab", _V, _M, -1),
-    ("ba", _XAB, _M, 1), ("ba", _M, _V, -1),
-    ("ac", _M, _XAC, 1),
-    ("bb", _M, _Y1, 1), ("bb", _N, _Y2, 1), ("bb", _AV, _M, 1), ("bb", _BZ, _N, -1),
-    ("bc", _XCB, _N, 1), ("bc", _N, _Z, 1),
-    ("cb", _N, _XCB, 1), ("cb", _Z, _N, 1),
-    ("cc", _N, _XCC, 1), ("cc", _W, _N, -1))
-_TERM_L = np.array([t[1] for t in _TERMS])
-_TERM_R = np.array([t[2] for t in _TERMS])
+_TERMS = (  # (edge block, sign) of the outer products in the order of _GROUPS
+    ("aa", 1), ("ac", 1), ("bb", 1), ("ab", 1), ("ba", -1),   # m Xaa^T, m Xac^T, m Y1^T, ...
+    ("bb", 1), ("cc", 1), ("cb", 1), ("bc", 1),               # n Y2^T, n Xcc^T, n Xcb^T, n Z^T
+    ("ba", 1), ("ab", -1), ("aa", 1), ("bb", 1),              # Xab m^T, V m^T, U m^T, AV m^T
+    ("bc", 1), ("cb", 1), ("bb", -1), ("cc", -1))             # Xcb n^T, Z n^T, BZ n^T, W n^T
+_N_TERMS = len(_TERMS)
 _TERM_MAP = np.ascontiguousarray(np.stack(
-    [_NODE_OF_EDGE[:, _EDGE.index(e)] * sign for e, _, _, sign in _TERMS], axis=1))
+    [_NODE_OF_EDGE[:, _EDGE.index(e)] * sign for e, sign in _TERMS], axis=1))
 
 
 def _tangent_vectors(geo: _Geometry, k: Array, s: Array, out: Array) -> None:
@@ -287,15 +290,15 @@ def _tangent_vectors(geo: _Geometry, k: Array, s: Array, out: Array) -> None:
     gb = -(geo.A * geo.ga + geo.B * geo.gc)
     v[:, _M:_N + 1] = geo.MN
     # U, V, W, Z = q (m x b, m x a, n x b, n x c)
-    _cross(geo.MN[:, [0, 0, 1, 1]], geo.D[:, [1, 0, 1, 2]], out=v[:, _U:_Z + 1])
-    v[:, _U:_Z + 1] *= q[[0, 0, 1, 1]]
+    UVWZ = _cross(geo.MN[:, [0, 0, 1, 1]], geo.D[:, [1, 0, 1, 2]])
+    UVWZ *= q[[0, 0, 1, 1]]
+    v[:, [_U, _V, _W, _Z]] = UVWZ
     # Xaa = U + km g_a, Xcc = kn g_c - W
-    np.multiply(kr, G, out=v[:, _XAA:_XCC + 1])
+    v[:, [_XAA, _XCC]] = kr * G
     out[_XAA] += out[_U]
     out[_XCC] -= out[_W]
     # Xab = km g_b + sm b - V, Xcb = kn g_b + sn b + Z
-    np.multiply(kr, gb[:, None], out=v[:, _XAB:_XCB + 1])
-    v[:, _XAB:_XCB + 1] += ss * b[:, None]
+    v[:, [_XAB, _XCB]] = kr * gb[:, None] + ss * b[:, None]
     out[_XAB] -= out[_V]
     out[_XCB] += out[_Z]
     np.multiply(geo.A, out[_V], out=out[_AV])
@@ -303,10 +306,10 @@ def _tangent_vectors(geo: _Geometry, k: Array, s: Array, out: Array) -> None:
     np.multiply(kr[0], geo.gc, out=out[_XAC])
     # Y1 = A V - A km g_b - |b|/|m|^2 dA - A sm b,  Y2 = -B kn g_b - |b|/|n|^2 dB - B sn b - B Z
     dAB = (geo.D[:, 0::2] - (2.0 * AB) * b[:, None]) * (r * (s / geo.bb))
-    Y = v[:, _Y1:_Y2 + 1]
-    np.multiply(-(AB * kr), gb[:, None], out=Y)
+    Y = (-(AB * kr)) * gb[:, None]
     Y -= dAB
     Y -= (AB * ss) * b[:, None]
+    v[:, [_Y1, _Y2]] = Y
     out[_Y1] += out[_AV]
     out[_Y2] -= out[_BZ]
 

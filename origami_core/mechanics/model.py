@@ -271,7 +271,7 @@ class BarHingeModel:
         e, L, sb = self._bars(xT)
         with held_blas(1):  # the hinge tangent's matrix product: one thread (module doc)
             phi, gp, sh, hinge_blocks = hinge_spring_tangent(
-                xT, self.hinges, self.k_hinge, self.phi0, geometric, work=w.hinge)
+                xT, self.hinges, self.k_hinge, self.phi0, geometric, work=w.hinge, hT=w.hT)
         if not geometric:
             w.tangent[: 90 * nh] = hinge_blocks.ravel()
         f = self._assemble_force(w, sh, gp, sb, e)
@@ -292,11 +292,12 @@ class BarHingeModel:
         element-function route of the same quantity)."""
         xT = np.ascontiguousarray(x.T)
         e, _, sb = self._bars(xT)
-        geo = _Geometry(xT, self.hinges)
+        w = self._workspace()
+        geo = _Geometry(xT, self.hinges, w.hT)
         phi = geo.angle()
         gp = geo.gradient()
         sh = self.k_hinge * wrap_to_pi(phi - self.phi0)
-        return self._assemble_force(self._workspace(), sh, gp, sb, e)
+        return self._assemble_force(w, sh, gp, sb, e)
 
     def _bars(self, xT: Array) -> tuple[Array, Array, Array]:
         """Unit vectors (3, n_b), lengths [m] and axial forces [N] of the bars."""
@@ -323,7 +324,8 @@ class BarHingeModel:
             tangent = np.empty(90 * nh + 9 * nb)
             hinge = HingeWork(nh, blocks=tangent[: 90 * nh].reshape(10, 3, 3, nh))
             w = self._work = SimpleNamespace(tangent=tangent, hinge=hinge,
-                                             force=np.empty(12 * nh + 3 * nb))
+                                             force=np.empty(12 * nh + 3 * nb),
+                                             hT=np.ascontiguousarray(self.hinges.T))
         return w
 
     @property
