@@ -392,9 +392,10 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         step); one that reduces it by a ratio rho is kept, and chords continue while
         rho <= ``refresh_rate`` and the number of chords still needed at that rate,
         log(tol / res) / log(rho), times the measured cost of a chord step stays below
-        the measured cost of a fresh Newton step; else a fresh tangent at the current
-        point.  Both correctors solve the same constraint (corrector orthogonal to the
-        increment's first predictor), so they converge to the same points within
+        the measured cost of a fresh Newton step, and for at most ``max_iter // 2``
+        iterations; else a fresh tangent at the current point.  Both correctors solve
+        the same constraint (corrector orthogonal to the increment's first predictor),
+        so they converge to the same points within
         ``tol``; the converged state's tangent is assembled for the next predictor in
         both.  Chord steps pay off where a factorisation costs many force evaluations.
     refresh_rate : see ``corrector``; in (0, 1).
@@ -532,8 +533,8 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
                         fresh = True
                         if it == 3:  # the predictor's chord: skip it for a while
                             pred_chord_wait = 8
-                    elif rho > refresh_rate or (np.log(tol / res) / np.log(rho)
-                                                * cost["chord"] > cost["fresh"]):
+                    elif (rho > refresh_rate or it > max_iter // 2
+                          or np.log(tol / res) / np.log(rho) * cost["chord"] > cost["fresh"]):
                         fresh = True  # chords too slow for their cost: fresh tangent here
                 elif modified and it == 2 and pred_chord_wait > 0:
                     fresh = True
