@@ -262,7 +262,9 @@ class BarHingeModel:
 
         The data is on the pattern of ``self.assembler(free)``: the fast path of the
         solvers (no sparse-matrix object is built).  All element arrays are
-        component-major, with the elements along the contiguous last axis.
+        component-major, with the elements along the contiguous last axis, in buffers
+        kept on the model and reused by every call (the returned arrays are fresh), so
+        one model must not be assembled from two threads at once.
         """
         asm = self.assembler(free)
         w = self._workspace()

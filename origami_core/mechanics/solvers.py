@@ -527,7 +527,7 @@ def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, reco
                 fresh = not modified
                 if chord_from is not None:  # judge the last chord step
                     rho = res / chord_from[3]
-                    if rho >= 1.0:  # no progress: undo it, fresh tangent where it started
+                    if not rho < 1.0:  # no progress (or NaN): undo it, fresh tangent there
                         xk, lam_k, R, res = chord_from
                         st["rejected"] += 1
                         fresh = True
