@@ -14,11 +14,12 @@ passage of phi through pi and through 0 = 2 pi.
 Assembly is vectorised and pattern-based: the symmetric tangent is stored as its
 upper triangle on a sparsity pattern computed once per set of free DOFs
 (:class:`SparseAssembler`).  Element matrices are produced as 3 x 3 node blocks
-(bars: one block ``h``, placed as ``[[h, -h], [-h, h]]``; hinges: the nine blocks
-of :func:`~origami_core.mechanics.elements.dihedral_blocks`), and a precomputed
-scatter map sends every block entry to its position in the upper-triangle data
-array, so each Newton iteration costs one element evaluation and two
-``np.bincount`` calls; no COO/CSR conversion.  :mod:`.solvers` maps that data to
+(bars: one block ``h``, placed as ``[[h, -h], [-h, h]]``; hinges: the ten blocks
+of :func:`~origami_core.mechanics.elements.hinge_spring_tangent`) in one flat buffer
+kept on the model, and a precomputed CSR matrix (``SparseAssembler.scatter``) sends
+every block entry to its position in the upper-triangle data array, so each Newton
+iteration costs one element evaluation and one sparse matrix-vector product (another
+gathers the nodal forces); no COO/CSR conversion.  :mod:`.solvers` maps that data to
 the layout of the factorisation it uses (dense, banded or sparse LU).
 """
 
