@@ -92,6 +92,8 @@ class SparseAssembler:
     bar_index, hinge_index : flat maps from the entries of the bar blocks
         (3, 3, 3, n_bars) and hinge blocks (10, 3, 3, n_hinges) to 0..nnz-1, or to
         the dummy slot ``nnz`` (fixed DOFs, lower entries of diagonal blocks).
+    scatter : (nnz, 90 n_hinges + 9 n_bars) CSR matrix from the flat element buffer
+        [hinge blocks, bar blocks h (3, 3, n_bars)] to the data (:meth:`data_flat`).
     """
 
     def __init__(self, bars: IntArray, hinges: IntArray, free: NDArray[np.bool_]) -> None:
