@@ -21,20 +21,26 @@ Two solvers (``method``):
   preconditioned with the nearest anchor's LU (a block, multi-frequency form
   of anchor-preconditioned GMRES with Krylov-subspace recycling; cf. Parks, de
   Sturler et al., "Recycling Krylov subspaces for sequences of linear
-  systems", SIAM J. Sci. Comput. 28, 1651 (2006)).  Each round costs one block
-  triangular solve per anchor and a few dense passes over the basis (the
-  basis keeps ``C_p V``, so a residual needs no sparse product); a system
-  stops when its true relative residual ``||b - A(k) u|| / ||b||`` is at most
-  ``rtol``, and ``iterations`` counts the preconditioner applications it
-  took.  When convergence stalls the worst remaining frequency is factorised
-  and joins the anchors; past ``max_rounds`` (or ``max_basis`` vectors) every
-  remaining frequency is factorised, so every answer is certified.
+  systems", SIAM J. Sci. Comput. 28, 1651 (2006)).  Each round: one small
+  dense Galerkin solve per frequency for all its open right-hand sides, the
+  true relative residual ``||b - A(k) u|| / ||b||`` of every open system (one
+  product with the basis, one sparse product per frequency); a system stops
+  when it is at most ``rtol``.  The residuals left open are grouped by their
+  nearest anchor, scaled to relative size and compressed (singular directions
+  below ``compress * rtol`` dropped: none of them can hold a relative residual
+  above that), and each anchor's LU solves its block at once; ``iterations``
+  counts the rounds a system was expanded in.  When convergence stalls the
+  worst remaining frequency is factorised and joins the anchors; past
+  ``max_rounds`` (or ``max_basis`` vectors) every remaining frequency is
+  factorised, so every answer is certified.  The basis keeps ``V`` only (its
+  Galerkin blocks ``V^H C_p V`` are updated per block; see :class:`_Basis`).
 
-``"auto"`` takes ``"recycled"`` for at most two right-hand sides per frequency
-and at least eight frequencies, ``"direct"`` otherwise: with seven incidence
-angles a block solve with the LU costs a sixth of a factorisation and the
-shared subspace grows by seven vectors a round, so the projection no longer
-pays (``benchmarks/results/acoustics.md``).
+``"auto"`` takes ``"recycled"`` for at most three right-hand sides per
+frequency and at least eight frequencies, ``"direct"`` otherwise.  The shared
+subspace needs about two vectors per (frequency, angle) system that is not an
+anchor's (238 for 21 frequencies x 7 angles), and their dense work (about ten
+passes over an ``n x m`` basis each) outgrows a factorisation per frequency
+beyond three or four angles (``benchmarks/results/acoustics.md``).
 """
 
 from __future__ import annotations
@@ -292,83 +298,123 @@ class _FactorStore:
 
 
 class _Basis:
-    """Orthonormal basis ``V`` (n, m) with ``C_p V``, ``observe V`` and the Galerkin data
-    ``V^H C_p V``, ``V^H B``: a system's residual is then two dense products, no sparse one."""
+    """Basis ``V`` (n, m), orthonormal, with the Galerkin blocks ``G_p = V^H C_p V``,
+    ``V^H b`` of the systems still open and ``observe V``.
+
+    Only ``V`` is kept at full length (not ``C_p V``: a third of the memory).  A new block
+    ``Q`` costs ``V^H Z`` and ``V (V^H Z)`` (classical Gram-Schmidt, repeated where a column
+    lost more than 99 % of its norm) and ``V^H C_p Q`` per term; the other half of ``G_p``
+    follows without a product over ``V``: every ``C_p`` is complex symmetric,
+    ``C_p = R_p + i I_p`` with ``R_p``, ``I_p`` real symmetric, so
+    ``Q^H C_p V = (V^H C_p Q)^H + 2i (V^H I_p Q)^H``, and ``I_p`` lives on the PML (and
+    absorbing-boundary) rows only (16 % of the cloak's unknowns).
+    """
 
     def __init__(self, terms: dict[int, sparse.csr_matrix], B: CArray, observe,
-                 max_size: int, reorthogonalise: bool = True):
+                 max_size: int):
         n = B.shape[0]
-        self.max_size = capacity = max_size  # np.zeros: pages are touched only when filled
-        self.reorth = reorthogonalise
         self.terms = terms
-        self.observe = observe
+        self.max_size = capacity = max_size  # np.zeros: pages are touched only when filled
+        imag, rows, self.symmetric = {}, [], True
+        for p, c in terms.items():
+            ci = sparse.csr_matrix((c.data.imag.copy(), c.indices.copy(), c.indptr.copy()),
+                                   shape=c.shape)
+            ci.eliminate_zeros()
+            imag[p] = ci
+            rows.append(np.flatnonzero(np.diff(ci.indptr)))
+            scale = abs(c).max()
+            self.symmetric &= bool(abs(c - c.T).max() <= 1e-12 * scale) if c.nnz else True
+        self.rows = np.unique(np.concatenate(rows)) if rows else np.zeros(0, np.int64)
+        self.imag = {p: ci[self.rows] for p, ci in imag.items()}  # (n_rows, n)
         self.V = np.zeros((n, capacity), complex, order="F")
-        self.CV = {p: np.zeros((n, capacity), complex, order="F") for p in terms}
-        self.PV = np.zeros((observe.shape[0], capacity), complex)
-        self.R = {p: np.zeros((capacity, capacity), complex) for p in terms}
+        self.Vi = np.zeros((self.rows.size, capacity), complex, order="F")
+        self.G = {p: np.zeros((capacity, capacity), complex) for p in terms}
         self.VhB = np.zeros((capacity, B.shape[1]), complex)
-        self.B = B
+        self.PV = np.zeros((observe.shape[0], capacity), complex)
+        self.B, self.observe = B, observe
         self.m = 0
 
     @property
     def nbytes(self) -> int:
-        """Memory of ``V``, ``C_p V`` and ``observe V`` as filled [bytes]."""
-        return int(self.m * 16 * (self.V.shape[0] * (1 + len(self.CV)) + self.PV.shape[0]))
+        """Memory of ``V`` (and its PML rows) as filled [bytes]."""
+        return int(self.m * 16 * (self.V.shape[0] + self.rows.size + self.PV.shape[0]))
 
     def reduced(self, k: float) -> CArray:
         m = self.m
-        return sum((k ** p) * r[:m, :m] for p, r in self.R.items())
+        return sum((k ** p) * g[:m, :m] for p, g in self.G.items())
 
-    def residual(self, cols: NDArray[np.int64], Y: CArray, k: NDArray[np.float64]) -> CArray:
-        """``B[:, cols] - A(k_c) V y_c`` for each column c (``k``: the column's wavenumber)."""
+    def add(self, Z: CArray, open_cols: NDArray[np.int64], drop: float = 1e-10,
+            B_open: CArray | None = None) -> int:
+        """Orthonormalise the columns of ``Z`` against the basis and append the independent
+        part; ``open_cols``: the right-hand sides whose ``V^H b`` is still needed
+        (``B_open``: those columns of ``B``, if at hand).  Returns how many columns were
+        added."""
         m = self.m
-        R = self.B[:, cols].copy()
-        for p, cv in self.CV.items():
-            R -= cv[:, :m] @ (Y * k ** p)
-        return R
-
-    def _project_out(self, Z: CArray) -> CArray:
-        V = self.V[:, :self.m]
-        return Z - V @ _hdot(V, Z)
-
-    def add(self, Z: CArray, drop: float = 1e-10) -> int:
-        """Orthonormalise the columns of ``Z`` against the basis (block classical Gram-Schmidt,
-        again where a column lost more than 90 % of its norm) and append the independent part;
-        returns how many columns were added."""
-        m = self.m
-        Z = np.asfortranarray(Z / np.maximum(np.linalg.norm(Z, axis=0), 1e-300))
+        Vm = self.V[:, :m]
+        Z = np.asfortranarray(Z / np.maximum(_colnorm(Z), 1e-300))
         if m:
-            Z = self._project_out(Z)
-            low = np.linalg.norm(Z, axis=0) < 0.1  # > 1 digit cancelled
-            if self.reorth and low.any():
-                Z[:, low] = self._project_out(Z[:, low])
+            Z -= Vm @ _hdot(Vm, Z)
+            low = _colnorm(Z) < 0.01  # > 2 digits cancelled: once more
+            if low.any():
+                Zl = np.asfortranarray(Z[:, low])
+                Zl -= Vm @ _hdot(Vm, Zl)
+                Z[:, low] = Zl
         lam, W = np.linalg.eigh(_hdot(Z, Z))
         keep = lam > drop**2
         if not keep.any():
             return 0
-        Q = Z @ (W[:, keep] / np.sqrt(lam[keep]))
-        Q = np.asfortranarray(Q @ np.linalg.inv(np.linalg.cholesky(_hdot(Q, Q)).conj().T))
+        Q = np.asfortranarray(Z @ (W[:, keep] / np.sqrt(lam[keep])))
+        if lam[keep].min() < 1e-8 * lam.max():  # ill-conditioned block: a second pass
+            Q = np.asfortranarray(Q @ np.linalg.inv(np.linalg.cholesky(_hdot(Q, Q))).conj().T)
         p = Q.shape[1]
         if m + p > self.max_size:
             raise _BasisFull
-        CQ = np.hstack([c @ Q for c in self.terms.values()])
-        if m:
-            H = _hdot(self.V[:, :m], CQ)  # V^H C_p Q for every term: one pass over V
-        for i, (pw, r) in enumerate(self.R.items()):
-            cq, cv = CQ[:, i * p:(i + 1) * p], self.CV[pw]
+        Qc = np.ascontiguousarray(Q)  # sparse products want rows
+        for pw, g in self.G.items():
+            CQ = np.asfortranarray(self.terms[pw] @ Qc)
             if m:
-                r[:m, m:m + p] = H[:, i * p:(i + 1) * p]
-                r[m:m + p, :m] = _hdot(Q, cv[:, :m])  # Q^H C V
-            r[m:m + p, m:m + p] = _hdot(Q, cq)
-            cv[:, m:m + p] = cq
-        self.VhB[m:m + p] = _hdot(Q, self.B)
-        self.PV[:, m:m + p] = self.observe @ Q
+                X = _hdot(Vm, CQ)  # V^H C_p Q
+                g[:m, m:m + p] = X
+                if self.symmetric:
+                    XI = _hdot(self.Vi[:, :m], np.asfortranarray(self.imag[pw] @ Qc))
+                    g[m:m + p, :m] = X.conj().T + 2j * XI.conj().T
+                else:
+                    CtQ = self.terms[pw].conj().T @ Qc  # C^H Q
+                    g[m:m + p, :m] = _hdot(np.asfortranarray(CtQ), Vm)
+            g[m:m + p, m:m + p] = _hdot(Q, CQ)
+        if open_cols.size:
+            self.VhB[m:m + p, open_cols] = _hdot(Q, self.B[:, open_cols] if B_open is None
+                                                 else B_open)
+        self.PV[:, m:m + p] = self.observe @ Qc
         self.V[:, m:m + p] = Q
+        self.Vi[:, m:m + p] = Q[self.rows]
         self.m = m + p
         return p
 
+
 class _BasisFull(Exception):
     pass
+
+
+def _blocks(Zs: list[CArray], size: int) -> list[CArray]:
+    """Concatenate consecutive arrays of ``Zs`` into blocks of at least ``size`` columns."""
+    out, cur = [], []
+    for z in Zs:
+        cur.append(z)
+        if sum(c.shape[1] for c in cur) >= size:
+            out.append(np.hstack(cur))
+            cur = []
+    if cur:
+        out.append(np.hstack(cur))
+    return out
+
+
+def _colnorm(a: CArray) -> NDArray[np.float64]:
+    """Column 2-norms of a complex (n, p) array (no squared copy)."""
+    if a.flags.f_contiguous:
+        r = a.T.view(np.float64)
+        return np.sqrt(np.einsum("ij,ij->i", r, r))
+    return np.linalg.norm(a, axis=0)
 
 
 def _hdot(a: CArray, b: CArray) -> CArray:
@@ -402,7 +448,7 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
           backgrounds: Sequence[Field] | Callable[[float], list], observe, *,
           method: str = "auto", rtol: float = 1e-6, n_anchors: int | None = None,
           max_rounds: int = 40, stall_rounds: int = 10, max_basis: int = 600,
-          workers: int = 1) -> SweepResult:
+          workers: int = 1, compress: float = 0.1) -> SweepResult:
     """Solve at every wavenumber of ``ks`` [rad/m] for each background field.
 
     ``backgrounds``: the fields (one right-hand side each, the same at every
@@ -419,6 +465,8 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
     wavenumber is.  ``workers`` > 1 runs the background sampling, the
     factorisations and the anchors' triangular solves in that many threads
     (numpy and SuperLU release the GIL; BLAS stays single-threaded).
+    ``compress`` (0..1): the recycled method drops residual directions whose
+    relative size is below ``compress * rtol`` before the LU solves (0: keep all).
     """
     t0 = time.perf_counter()
     ks = np.asarray(ks, float)
@@ -432,11 +480,12 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
     check_range("max_rounds", max_rounds, 1)
     check_range("stall_rounds", stall_rounds, 1)
     check_range("workers", workers, 1)
+    check_range("compress", compress, 0.0, 1.0)
     n_rhs = len(backgrounds(ks[0])) if callable(backgrounds) else len(backgrounds)
     if n_rhs == 0:
         raise ValueError("backgrounds is empty: nothing to solve")
     if method == "auto":
-        method = "recycled" if (n_rhs <= 2 and ks.size >= 8) else "direct"
+        method = "recycled" if (n_rhs <= 3 and ks.size >= 8) else "direct"
     if n_anchors is None:
         n_anchors = max(1, int(np.ceil(ks.size / 5)))
     check_range("n_anchors", n_anchors, 1, ks.size)
@@ -451,7 +500,7 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
         family = MatrixFamily(system.matrix_terms(), system.opts)
         out = run(family, ks, B, observe, pmap, rtol=rtol, n_anchors=n_anchors,
                   max_rounds=max_rounds, max_basis=max_basis, stall_rounds=stall_rounds,
-                  workers=workers)
+                  workers=workers, compress=compress)
     values, res = out["values"], out["residual"]
     if not (np.all(np.isfinite(res)) and np.all(np.isfinite(values))):
         raise FloatingPointError("non-finite values in the frequency sweep")
@@ -487,112 +536,149 @@ def _direct(family: MatrixFamily, ks, B, observe, pmap, **_) -> dict:
 
 
 def _recycled(family: MatrixFamily, ks, B, observe, pmap, *, rtol, n_anchors, max_rounds,
-              max_basis, stall_rounds, workers) -> dict:
-    """Anchor factorisations + a Galerkin subspace shared by every (wavenumber, rhs) system."""
+              max_basis, stall_rounds, workers, compress, block=32) -> dict:
+    """Anchor factorisations + a Galerkin subspace shared by every (wavenumber, rhs) system.
+
+    Each round: the Galerkin solution of every open system (one small dense solve per
+    wavenumber), its true residual (one product with the basis for all systems, one sparse
+    product per wavenumber); the residuals of the systems left open are grouped by their
+    nearest anchor, scaled by ``1 / ||b||`` and compressed (directions of singular value
+    below ``compress * rtol`` dropped: they cannot lift any system's relative residual
+    above that); the anchor's LU solves the kept directions in one block, and they join
+    the basis.
+    """
     nk, n, nr = B.shape
     nsys = nk * nr
     kof = np.repeat(np.arange(nk), nr)  # system c = i * nr + r
     Bf = np.asfortranarray(B.transpose(1, 0, 2).reshape(n, nsys))
-    bn = np.linalg.norm(Bf, axis=0)
+    bn = _colnorm(Bf)
     bn = np.where(bn > 0, bn, 1.0)
     vals = np.zeros((nsys, observe.shape[0]), complex)
     res = np.full(nsys, np.inf)
     its = np.zeros(nsys, np.int64)
-    T = dict(proj=0.0)
+    T = dict(proj=0.0, resid=0.0)
     anchors = [int(a) for a in anchor_indices(ks, n_anchors)]
     lus = _FactorStore(family, ks, workers)
+    n_prec = 0
     try:
         lus.factorise(anchors)
         k2 = ks**2
 
-        def nearest(c):
-            return anchors[int(np.argmin(np.abs(k2[c] - k2[anchors])))]
+        def nearest(i):
+            return anchors[int(np.argmin(np.abs(k2[i] - k2[anchors])))]
 
         basis = _Basis(family.terms, Bf, observe, max_size=min(max_basis, n))
-        # the anchors' own solutions seed the basis (there the Galerkin solution is exact)
-        seed = np.hstack(lus.solve([(a, Bf[:, kof == a]) for a in anchors]))
-        t = time.perf_counter()
-        basis.add(seed)
-        T["proj"] += time.perf_counter() - t
         done = np.zeros(nsys, bool)
         rounds = since = 0
+        full = False
         direct_extra, promoted = [], []
 
-        def solve_at(i):
-            """Systems of wavenumber i with its own factorisation (certified residual)."""
-            cols = np.flatnonzero((kof == i) & ~done)
-            u = lus.solve([(i, Bf[:, cols])])[0]
-            res[cols] = _rel_residual(family.matrix(ks[i]), u, Bf[:, cols])
-            vals[cols] = np.asarray(observe @ u).T
-            its[cols] = 0
-            done[cols] = True
-            return u
-
-        while True:
+        def solve_at(idx):
+            """Systems of the wavenumbers ``idx`` with their own factorisations (certified)."""
+            groups = [(i, np.flatnonzero((kof == i) & ~done)) for i in idx]
+            us = lus.solve([(i, Bf[:, c]) for i, c in groups])
             t = time.perf_counter()
-            act = np.flatnonzero(~done)
+            for (i, c), u in zip(groups, us, strict=True):
+                res[c] = _rel_residual(family.matrix(ks[i]), u, Bf[:, c])
+                vals[c] = np.asarray(observe @ u).T
+                its[c] = 0
+                done[c] = True
+            T["resid"] += time.perf_counter() - t
+            return us
+
+        # the anchors' own solutions seed the basis (there the Galerkin solution is exact)
+        seed = solve_at(anchors)
+        t = time.perf_counter()
+        basis.add(np.hstack(seed), np.flatnonzero(~done))
+        T["proj"] += time.perf_counter() - t
+        while not done.all():
+            t = time.perf_counter()
+            act = np.flatnonzero(~done)  # sorted: the systems of one wavenumber are adjacent
             m = basis.m
-            Y = np.empty((m, act.size), complex)
-            for i in np.unique(kof[act]):
-                sel = kof[act] == i
+            Y = np.empty((m, act.size), complex, order="F")
+            freq = np.unique(kof[act])
+            spans = [np.flatnonzero(kof[act] == i) for i in freq]
+            for i, sel in zip(freq, spans, strict=True):
                 G = basis.reduced(ks[i])
                 try:
                     Y[:, sel] = np.linalg.solve(G, basis.VhB[:m, act[sel]])
                 except np.linalg.LinAlgError:
                     Y[:, sel] = np.linalg.lstsq(G, basis.VhB[:m, act[sel]], rcond=None)[0]
-            R = basis.residual(act, Y, ks[kof[act]])
-            rel = np.linalg.norm(R, axis=0) / bn[act]
+            t1 = time.perf_counter()
+            U = basis.V[:, :m] @ Y
+            R = np.empty((n, act.size), complex, order="F")
+            for i, sel in zip(freq, spans, strict=True):
+                sl = slice(sel[0], sel[-1] + 1)
+                R[:, sl] = Bf[:, act[sl]] - family.matrix(ks[i]) @ U[:, sl]
+            rel = _colnorm(R) / bn[act]
             ok = rel <= rtol
             res[act] = rel
             vals[act[ok]] = (basis.PV[:, :m] @ Y[:, ok]).T
             done[act[ok]] = True
-            T["proj"] += time.perf_counter() - t
+            T["resid"] += time.perf_counter() - t1
+            T["proj"] += t1 - t
             if done.all():
                 break
-            bad = act[~ok]
+            bad = np.flatnonzero(~ok)
             rounds += 1
             since += 1
-            if rounds > max_rounds or basis.m + bad.size > basis.max_size:
-                left = [int(i) for i in np.unique(kof[bad])]  # out of budget: factorise them
+            if rounds > max_rounds or full:
+                left = [int(i) for i in np.unique(kof[act[bad]])]  # out of budget
                 direct_extra = [i for i in left if i not in lus]
                 lus.factorise(direct_extra)
-                for i in left:
-                    solve_at(i)
+                solve_at(left)
                 break
             if since > stall_rounds:
                 # slow convergence: promote the worst remaining wavenumber to an anchor; its
                 # solutions join the basis and its LU preconditions its neighbours from now on
-                i = int(kof[bad][np.argmax(rel[~ok])])
+                i = int(kof[act[bad]][np.argmax(rel[bad])])
                 lus.factorise([i])
                 promoted.append(i)
                 anchors.append(i)
-                u = solve_at(i)
+                u = solve_at([i])[0]
                 t = time.perf_counter()
-                basis.add(u)
+                try:
+                    basis.add(u, np.flatnonzero(~done))
+                except _BasisFull:
+                    full = True
                 T["proj"] += time.perf_counter() - t
                 since = 0
                 continue
-            near = np.array([nearest(c) for c in kof[bad]])
-            Rb = R[:, ~ok]
-            groups = [(a, Rb[:, near == a]) for a in np.unique(near)]
-            Z = np.empty((n, bad.size), complex)
-            for (a, _), z in zip(groups, lus.solve(groups), strict=True):
-                Z[:, near == a] = z
-            its[bad] += 1
             t = time.perf_counter()
-            try:
-                added = basis.add(Z)
-            except _BasisFull:
-                added = 0
+            near = np.array([nearest(i) for i in kof[act[bad]]])
+            groups = []
+            for a in np.unique(near):
+                g = bad[near == a]
+                S = np.asfortranarray(R[:, g] / bn[act[g]])  # relative residuals
+                lam, W = np.linalg.eigh(_hdot(S, S))
+                sv = np.sqrt(np.maximum(lam, 0.0))
+                keep = sv > compress * rtol
+                if keep.any():
+                    groups.append((a, np.asfortranarray(S @ (W[:, keep] / sv[keep]))))
+            its[act[bad]] += 1
+            T["proj"] += time.perf_counter() - t
+            Zs = lus.solve(groups) if groups else []
+            n_prec += sum(z.shape[1] for z in Zs)
+            t = time.perf_counter()
+            added = 0
+            still = np.flatnonzero(~done)
+            B_open = np.asfortranarray(Bf[:, still])
+            for z in _blocks(Zs, block):  # blocks of ~block columns: few passes over V, little
+                try:                      # n p^2 work
+                    added += basis.add(z, still, B_open=B_open)
+                except _BasisFull:
+                    full = True
+                    break
             T["proj"] += time.perf_counter() - t
             if not added:  # nothing new in the preconditioned residuals: promote next round
                 since = stall_rounds + 1
         return dict(values=vals.reshape(nk, nr, -1), residual=res.reshape(nk, nr),
                     iterations=its.reshape(nk, nr), anchors=np.array(sorted(lus.nbytes)),
                     factor_time=lus.factor_time, solve_time=lus.solve_time,
-                    projection_time=T["proj"], basis_size=basis.m,
+                    projection_time=T["proj"] + T["resid"], basis_size=basis.m,
                     stats=dict(rounds=rounds, fallback_factorisations=direct_extra,
                                promoted_anchors=promoted, anchor_wavenumbers=ks[anchors].tolist(),
+                               preconditioner_solves=n_prec, residual_time=T["resid"],
                                lu_bytes_max=max(lus.nbytes.values()),
                                lu_bytes_held=sum(lus.nbytes.values()), basis_bytes=basis.nbytes))
     finally:

@@ -18,7 +18,7 @@ from acoustics.kwave_check import LineSources
 from acoustics.metrics import cloak_metric, observation_points
 from acoustics.sampling import probe_matrix
 from acoustics.solve import HelmholtzSystem, SolverOptions, mesh_for
-from acoustics.sweep import MatrixFamily, anchor_indices, sweep
+from acoustics.sweep import MatrixFamily, _Basis, anchor_indices, sweep
 
 F_MIN, F_MAX = 200.0, 320.0
 FREQS = np.linspace(F_MIN, F_MAX, 9)
@@ -53,7 +53,7 @@ def setup():
     # independent reference: one full factorisation and load per frequency
     ref = np.array([[P @ system.solve(k, [bg]).u[:, 0] for bg in bgs] for k in ks])
     refl = np.array([[bg(x, y, k) - bg.field(x, y, k) for bg in bgs] for k in ks])
-    return dict(system=system, P=P, bgs=bgs, ks=ks, ref=ref, refl=refl)
+    return dict(system=system, P=P, bgs=bgs, ks=ks, ref=ref, refl=refl, xy=(x, y))
 
 
 def _s(values, refl):
@@ -87,6 +87,61 @@ def test_sweep_matches_single_frequency_solves(setup, method):
         assert r.basis_size > 0
 
 
+def test_recycled_many_angles_against_direct_solves(setup):
+    """Four incidence angles: one basis for 36 systems, every residual certified."""
+    st = setup
+    bgs = [WithImage(GaussianBeam(a, 0.8)) for a in np.deg2rad([30.0, 40.0, 50.0, 60.0])]
+    ref = np.array([P_u.T for P_u in (st["P"] @ st["system"].solve(k, bgs).u
+                                      for k in st["ks"])])
+    x, y = st["xy"]
+    refl = np.array([[bg(x, y, k) - bg.field(x, y, k) for bg in bgs] for k in st["ks"]])
+    r = sweep(st["system"], st["ks"], bgs, st["P"], method="recycled", rtol=RTOL)
+    assert r.residual.shape == (FREQS.size, 4) and r.residual.max() <= RTOL
+    s_ref, s_sw = _s(ref, refl), _s(r.values, refl)
+    assert np.abs(s_sw / s_ref - 1).max() < S_TOL
+    err = np.linalg.norm(r.values - ref, axis=2) / np.linalg.norm(ref, axis=2)
+    assert err.max() < 20 * RTOL
+    # each expanded system adds at most one direction a round (fewer where compressed)
+    assert 0 < r.stats["preconditioner_solves"] <= r.iterations.sum()
+    assert r.stats["residual_time"] > 0
+    no_compress = sweep(st["system"], st["ks"], bgs, st["P"], method="recycled", rtol=RTOL,
+                        compress=0.0)
+    assert no_compress.residual.max() <= RTOL
+    assert no_compress.stats["preconditioner_solves"] >= r.stats["preconditioner_solves"]
+
+
+@pytest.mark.parametrize("boundary", ["pml", "abc"])
+@pytest.mark.parametrize("symmetric_split", [True, False])
+def test_basis_blocks_equal_explicit_products(boundary, symmetric_split):
+    """Galerkin blocks of the basis (lower half from the upper one and the imaginary part)
+    against explicit V^H C_p V, V^H B and observe V."""
+    scene = _scene(boundary_media=False)
+    o = SolverOptions(ppw=6.0, h_plate=0.1, boundary=boundary)
+    system = HelmholtzSystem(mesh_for(scene, F_MAX, o), o, wavenumber(F_MIN))
+    terms = MatrixFamily(system.matrix_terms(), o).terms
+    n = system.ndof
+    rng = np.random.default_rng(3)
+    B = rng.standard_normal((n, 5)) + 1j * rng.standard_normal((n, 5))
+    obs = sparse.random(7, n, density=0.01, random_state=4, format="csr")
+    basis = _Basis(terms, B, obs, max_size=40)
+    assert basis.symmetric  # K, M, J, B are complex symmetric
+    basis.symmetric = symmetric_split
+    open_cols = np.array([0, 2, 3])
+    for p in (6, 9, 5):  # nearly dependent second block: reorthogonalised
+        Z = rng.standard_normal((n, p)) + 1j * rng.standard_normal((n, p))
+        if basis.m:
+            Z[:, :2] = basis.V[:, :2] + 1e-3 * Z[:, :2]
+        assert basis.add(Z, open_cols) == p
+    V = basis.V[:, :basis.m]
+    assert np.abs(V.conj().T @ V - np.eye(basis.m)).max() < 1e-12
+    for p, c in terms.items():
+        G = V.conj().T @ (c @ V)
+        assert np.abs(basis.G[p][:basis.m, :basis.m] - G).max() < 1e-12 * np.abs(G).max()
+    VhB = V.conj().T @ B[:, open_cols]
+    assert np.abs(basis.VhB[:basis.m, open_cols] - VhB).max() < 1e-12 * np.abs(VhB).max()
+    np.testing.assert_allclose(basis.PV[:, :basis.m], obs @ V, atol=1e-13)
+
+
 def test_recycled_fallback_still_certified(setup):
     st = setup
     # one round only: the remaining systems are factorised at their own frequency
@@ -100,9 +155,13 @@ def test_recycled_fallback_still_certified(setup):
 def test_callable_backgrounds_and_auto(setup):
     st = setup
     r = sweep(st["system"], st["ks"][:3], lambda k: st["bgs"], st["P"])
-    assert r.method == "direct"  # fewer than four wavenumbers
+    assert r.method == "direct"  # fewer than eight wavenumbers
     np.testing.assert_allclose(r.values, st["ref"][:3], atol=1e-9 * np.abs(st["ref"]).max())
     assert sweep(st["system"], st["ks"], st["bgs"][:1], st["P"]).method == "recycled"
+    three = [WithImage(GaussianBeam(a, 0.8)) for a in np.deg2rad([30.0, 45.0, 60.0])]
+    assert sweep(st["system"], st["ks"], three, st["P"]).method == "recycled"
+    four = three + [WithImage(GaussianBeam(np.deg2rad(50.0), 0.8))]
+    assert sweep(st["system"], st["ks"], four, st["P"]).method == "direct"
 
 
 def test_worker_threads_give_the_same_answer(setup):
@@ -128,6 +187,8 @@ def test_sweep_bad_input(setup):
         sweep(st["system"], st["ks"], st["bgs"], st["P"], n_anchors=99)
     with pytest.raises(ValueError, match="workers"):
         sweep(st["system"], st["ks"], st["bgs"], st["P"], workers=0)
+    with pytest.raises(ValueError, match="compress"):
+        sweep(st["system"], st["ks"], st["bgs"], st["P"], compress=2.0)
 
 
 def test_loads_from_samples_match_the_form_assembly(setup):
