@@ -27,20 +27,22 @@ Two solvers (``method``):
   product with the basis, one sparse product per frequency); a system stops
   when it is at most ``rtol``.  The residuals left open are grouped by their
   nearest anchor, scaled to relative size and compressed (singular directions
-  below ``compress * rtol`` dropped: none of them can hold a relative residual
-  above that), and each anchor's LU solves its block at once; ``iterations``
+  below ``compress * rtol`` dropped: the dropped part of any system's relative
+  residual is smaller than that), and each anchor's LU solves its block at once; ``iterations``
   counts the rounds a system was expanded in.  When convergence stalls the
   worst remaining frequency is factorised and joins the anchors; past
   ``max_rounds`` (or ``max_basis`` vectors) every remaining frequency is
   factorised, so every answer is certified.  The basis keeps ``V`` only (its
   Galerkin blocks ``V^H C_p V`` are updated per block; see :class:`_Basis`).
 
-``"auto"`` takes ``"recycled"`` for at most three right-hand sides per
-frequency and at least eight frequencies, ``"direct"`` otherwise.  The shared
-subspace needs about two vectors per (frequency, angle) system that is not an
-anchor's (238 for 21 frequencies x 7 angles), and their dense work (about ten
-passes over an ``n x m`` basis each) outgrows a factorisation per frequency
-beyond three or four angles (``benchmarks/results/acoustics.md``).
+``"auto"`` takes ``"recycled"`` for at least eight frequencies and at most
+three right-hand sides per frequency on one thread (one with ``workers`` > 1),
+``"direct"`` otherwise.  The shared subspace needs about two vectors per
+(frequency, angle) system that is not an anchor's (238 for 21 frequencies x 7
+angles), and their dense work (about ten passes over an ``n x m`` basis each)
+outgrows a factorisation per frequency beyond three or four angles; with two
+threads the direct method factorises two frequencies at a time while the
+projection stays serial (``benchmarks/results/acoustics.md``).
 """
 
 from __future__ import annotations
@@ -485,7 +487,8 @@ def sweep(system: HelmholtzSystem, ks: Sequence[float],
     if n_rhs == 0:
         raise ValueError("backgrounds is empty: nothing to solve")
     if method == "auto":
-        method = "recycled" if (n_rhs <= 3 and ks.size >= 8) else "direct"
+        method = "recycled" if (n_rhs <= (3 if workers == 1 else 1) and ks.size >= 8) \
+            else "direct"
     if n_anchors is None:
         n_anchors = max(1, int(np.ceil(ks.size / 5)))
     check_range("n_anchors", n_anchors, 1, ks.size)

@@ -215,15 +215,14 @@ def sweep_table(smoke=False):
           "max rel. field diff. | peak memory of the sweep [MB] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     per_freq = {}
-    for n_ang in ((1, 7) if smoke else (1, 2, 3, 7)):
+    for n_ang in ((1, 7) if smoke else (1, 2, 3, 4, 7)):
         angles = np.deg2rad(np.linspace(30, 60, n_ang)) if n_ang > 1 else [np.pi / 4]
         bgs = [WithImage(GaussianBeam(a, 1.5)) for a in angles]
         t_one_n = t_one if n_ang == 1 else _best(lambda b=bgs: one_solve(b), n_rep)[0]
         # independent reference: a full factorisation and load per frequency
         ref = np.array([P @ system.solve(k, bgs).u for k in ks]).transpose(0, 2, 1)
         s_ref = metric(ref, x, y, bgs)
-        auto = "recycled" if n_ang <= 2 else "direct"
-        runs = [("recycled", 1), ("direct", 1), (auto, 2)]
+        runs = [("recycled", 1), ("direct", 1), ("recycled", 2), ("direct", 2)]
         if smoke and n_ang > 1:
             runs = [("direct", 1)]
         for method, workers in runs:
@@ -245,7 +244,10 @@ def sweep_table(smoke=False):
     for n_ang, r in per_freq.items():
         print(f"\nrecycled, {n_ang} angle(s): anchors at {np.round(fs[r.anchors]).tolist()} Hz; "
               f"rhs {r.rhs_time:.2f} s, factorisations {r.factor_time:.2f} s, LU solves "
-              f"{r.solve_time:.2f} s, projection {r.projection_time:.2f} s")
+              f"{r.solve_time:.2f} s ({r.stats['preconditioner_solves']} preconditioner "
+              f"columns), projection {r.projection_time:.2f} s (of which residuals "
+              f"{r.stats['residual_time']:.2f} s), {r.stats['rounds']} rounds, basis "
+              f"{r.basis_size} vectors ({r.stats['basis_bytes'] / 1e6:.0f} MB)")
         print("| f [Hz] | " + " | ".join(f"{f:.0f}" for f in fs) + " |")
         print("|---" * (nf + 1) + "|")
         print("| iterations (max over angles) | "

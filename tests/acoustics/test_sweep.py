@@ -162,6 +162,9 @@ def test_callable_backgrounds_and_auto(setup):
     assert sweep(st["system"], st["ks"], three, st["P"]).method == "recycled"
     four = three + [WithImage(GaussianBeam(np.deg2rad(50.0), 0.8))]
     assert sweep(st["system"], st["ks"], four, st["P"]).method == "direct"
+    # threads speed up the factorisations, not the projection: direct from two angles
+    assert sweep(st["system"], st["ks"], st["bgs"], st["P"], workers=2).method == "direct"
+    assert sweep(st["system"], st["ks"], st["bgs"][:1], st["P"], workers=2).method == "recycled"
 
 
 def test_worker_threads_give_the_same_answer(setup):
