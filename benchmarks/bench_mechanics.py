@@ -40,7 +40,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from origami_core import Link, MiuraCell
 from origami_core.mechanics import mesh_sheet, mgdcm
-from origami_core.mechanics.folding import fold_path, folding_setup
+from origami_core.mechanics.folding import fold_path, folding_setup, folding_supports
 from origami_core.mechanics.solvers import factorize_data, held_blas
 from origami_core.mechanics.stiffness import eta_sweep
 from origami_core.stack import Stack
@@ -62,14 +62,7 @@ def best(fn, n: int = 5) -> float:
 
 def _sheet_setup(n_cells: int):
     m = mesh_sheet(CELL, 2 * n_cells, 2 * n_cells, theta=np.deg2rad(5.0))
-    nx = 2 * n_cells
-    fixed = np.zeros((m.model.n_nodes, 3), bool)
-    fixed[m.node(0, 0, 0)] = True
-    fixed[m.node(0, 0, 2), [0, 2]] = True
-    fixed[m.node(0, nx, 0), 2] = True
-    free = ~fixed.ravel()
-    load_nodes = np.array([n for n, (i, _) in zip(m.layer_vertex_nodes[0], m.layer_vertex_ij[0],
-                                                   strict=True) if i == nx])
+    free, load_nodes = folding_supports(m)
     P = np.zeros((m.model.n_nodes, 3))
     P[load_nodes, 0] = -1.0
     return m, free, P.ravel()

@@ -46,8 +46,8 @@ PERTURB = {
                       ("bottom", "nx", 1)],
 }
 
-__all__ = ["FoldingSetup", "folding_setup", "fold_path", "FoldPath", "rigid_velocity",
-           "flat_buckling", "FlatBuckling", "miura_misfit"]
+__all__ = ["FoldingSetup", "folding_setup", "folding_supports", "fold_path", "FoldPath",
+           "rigid_velocity", "flat_buckling", "FlatBuckling", "miura_misfit"]
 
 Array = NDArray[np.float64]
 
@@ -77,6 +77,28 @@ class FoldingSetup:
     def delta(self, x: Array) -> float:
         """Mean displacement of the folding-load nodes along -x [m]."""
         return float(-np.mean(x[self.load_nodes, 0] - self.mesh.model.X0[self.load_nodes, 0]))
+
+
+def folding_supports(mesh: StackMesh, supports: str = "edge"
+                     ) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
+    """The paper's six constraints on three bottom nodes (``SUPPORTS[supports]``) and the
+    folding-load nodes (the outer edge i = nx of the bottom and top layers): the free-DOF
+    mask (n_dof,) and the load node ids (see the module doc)."""
+    if supports not in SUPPORTS:
+        raise ValueError(f"supports = {supports!r} must be one of {', '.join(SUPPORTS)}")
+    stack = mesh.stack
+    bottom = stack.sheets[0]
+    nx = int(bottom.mask.shape[0] + bottom.i0)
+    i0, j0 = bottom.i0, bottom.j0
+    fixed = np.zeros((mesh.model.n_nodes, 3), bool)
+    for (di, dj, dofs) in SUPPORTS[supports]:
+        i = nx if di == "nx" else i0 + di
+        fixed[mesh.node(0, i, j0 + dj), list(dofs)] = True
+    layers = sorted({0, stack.n_layers - 1})
+    load_nodes = np.array([n for k in layers for n, (i, _) in
+                           zip(mesh.layer_vertex_nodes[k], mesh.layer_vertex_ij[k], strict=True)
+                           if i == nx])
+    return ~fixed.ravel(), load_nodes
 
 
 def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = MYLAR,
@@ -109,19 +131,10 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
     mesh = mesh_stack(stack, theta0, sheet=sheet, link=link, refine=refine,
                       check_contact=False, beta=beta0
                       ).with_sheet_bending_factor(sheet_bending_factor)
+    free, load_nodes = folding_supports(mesh, supports)
     bottom = stack.sheets[0]
     nx = int(bottom.mask.shape[0] + bottom.i0)
     i0, j0 = bottom.i0, bottom.j0
-    fixed = np.zeros((mesh.model.n_nodes, 3), bool)
-    if supports not in SUPPORTS:
-        raise ValueError(f"supports = {supports!r} must be one of {', '.join(SUPPORTS)}")
-    for (di, dj, dofs) in SUPPORTS[supports]:
-        i = nx if di == "nx" else i0 + di
-        fixed[mesh.node(0, i, j0 + dj), list(dofs)] = True
-    layers = sorted({0, stack.n_layers - 1})
-    load_nodes = np.array([n for k in layers for n, (i, _) in
-                           zip(mesh.layer_vertex_nodes[k], mesh.layer_vertex_ij[k], strict=True)
-                           if i == nx])
     if perturb not in PERTURB:
         raise ValueError(f"perturb = {perturb!r} must be one of {', '.join(PERTURB)}")
     top = stack.n_layers - 1
@@ -138,7 +151,7 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
         X1.append(s1.sheet_vertices[k][row])
     d0 = np.array(X1) - mesh.model.X0[pert_nodes]
     d0 /= np.linalg.norm(d0, axis=1, keepdims=True)
-    return FoldingSetup(mesh=mesh, free=~fixed.ravel(), load_nodes=load_nodes,
+    return FoldingSetup(mesh=mesh, free=free, load_nodes=load_nodes,
                         perturb_nodes=pert_nodes, perturb_dir0=d0, perturb_ratio=perturb_ratio)
 
 
@@ -170,11 +183,15 @@ class FoldPath:
         Past the limit point the path snaps back; where MGDCM lands after it
         depends on the step size, so only the limit point is reported.
         """
+        k = self.transition_increment(beta_switch)
+        return None if k is None else (float(self.theta[k]), float(self.lam[k]))
+
+    def transition_increment(self, beta_switch: float = np.pi / 4) -> int | None:
+        """Increment of the limit point of :meth:`transition` (None: no transition)."""
         below = np.flatnonzero(self.beta < beta_switch)
         if below.size == 0:
             return None
-        k = int(np.argmax(self.lam[: below[0] + 1]))
-        return float(self.theta[k]), float(self.lam[k])
+        return int(np.argmax(self.lam[: below[0] + 1]))
 
 
 def fold_path(setup: FoldingSetup, n_steps: int = 200, lam0: float = 0.2,

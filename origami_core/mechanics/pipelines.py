@@ -103,21 +103,17 @@ class Stiffness:
 
         def star(cell_=cell, theta=p.theta, d=p.d, w=p.w, t=p.t, coarse=False, **over):
             kw = {**base, **over}
-            grid = search[1::2] if coarse else search  # coarse: the exponent fits
-            try:
-                Cs = eta_sweep(cell_, grid, theta, d, w, t, link_material=lmat(t), **kw)
-            except ValueError:  # wide links do not fit the panel at some eta: drop those
-                ok, rows = [], []
-                for e in grid:
-                    try:
-                        rows.append(eta_sweep(cell_, [e], theta, d, w, t,
-                                              link_material=lmat(t), **kw)[0])
-                        ok.append(e)
-                    except ValueError:
-                        pass
-                if len(ok) < 2:
-                    return np.nan, np.nan
-                grid, Cs = np.array(ok), np.array(rows)
+            ok, rows = [], []
+            for e in search[1::2] if coarse else search:  # coarse: the exponent fits
+                try:
+                    rows.append(eta_sweep(cell_, [e], theta, d, w, t,
+                                          link_material=lmat(t), **kw)[0])
+                    ok.append(e)
+                except ValueError:  # wide links do not fit the panel at this eta: drop it
+                    pass
+            if len(ok) < 2:
+                return np.nan, np.nan
+            grid, Cs = np.array(ok), np.array(rows)
             try:  # a choice with no K_x = K_y crossing gives NaN (reported)
                 ip = isotropic_point(grid, 1 / Cs[:, 0, 0], 1 / Cs[:, 1, 1])
             except ValueError:
@@ -388,7 +384,8 @@ class FoldingPaths:
         ds.attrs.update(solver="MGDCM", wall_s=wall, supports=p.supports, perturb=p.perturb,
                         messages="; ".join(f"{r[0]}: {r[3].path.message}" for r in runs))
         summary: dict = {"wall_s_pipeline": wall}
-        for name, eta, _f, fp in runs:
+        transitions: dict[float, float | None] = {}  # E factor -> eta = 90 deg limit point
+        for name, eta, e_factor, fp in runs:
             key = name.replace("=", "").replace(",", "_")
             lock = classify(cell, Link(eta, p.d, p.w, p.t)).locking_angle
             before = fp.theta <= lock  # past self-locking the layers would interpenetrate
@@ -405,11 +402,12 @@ class FoldingPaths:
             summary[f"{key}_increments"] = fp.path.n_increments
             summary[f"{key}_wall_s"] = fp.path.wall_s
             if abs(eta - np.pi / 2) < 1e-9:
-                tr = fp.transition()
-                summary[f"{key}_transition_theta_deg"] = (None if tr is None else
-                                                          float(np.rad2deg(tr[0])))
-                summary[f"{key}_transition_force_N"] = None if tr is None else tr[1]
-                k_tr = None if tr is None else int(np.flatnonzero(fp.lam == tr[1])[0])
+                k_tr = fp.transition_increment()
+                theta_tr = None if k_tr is None else float(np.rad2deg(fp.theta[k_tr]))
+                transitions[e_factor] = theta_tr
+                summary[f"{key}_transition_theta_deg"] = theta_tr
+                summary[f"{key}_transition_force_N"] = (None if k_tr is None else
+                                                        float(fp.lam[k_tr]))
                 summary[f"{key}_miura_misfit_at_transition"] = (
                     None if k_tr is None else miura_misfit(fp.mesh, fp.path.x[k_tr]))
         # why the exactly flat start fails (docs/mechanics.md): linear buckling of the
@@ -423,13 +421,10 @@ class FoldingPaths:
             summary[f"{key}_flat_mode_miura_overlap"] = fb.miura_overlap[:3].tolist()
             double = abs(eta - np.pi / 2) < 1e-9  # rigid velocity undefined at the branch point
             summary[f"{key}_flat_miura_load_N"] = None if double else fb.miura_load
-        e_runs = sorted((f, summary[name.replace("=", "").replace(",", "_")
-                                    + "_transition_theta_deg"])
-                        for name, eta, f, _ in runs if abs(eta - np.pi / 2) < 1e-9)
-        if e_runs:
-            summary["eta90_E_factors"] = [f for f, _ in e_runs]
-            summary["eta90_transition_theta_by_E_deg"] = [t for _, t in e_runs]
-            ts = [t for _, t in e_runs]
+        if transitions:
+            summary["eta90_E_factors"] = sorted(transitions)
+            ts = [transitions[f] for f in sorted(transitions)]
+            summary["eta90_transition_theta_by_E_deg"] = ts
             falls = None not in ts and bool(np.all(np.diff(ts) < 0))
             summary["eta90_transition_trend_with_E"] = "decreasing" if falls else "not decreasing"
         figs = {"folding_paths": figures.folding_paths(ds),

@@ -44,7 +44,7 @@ from .solvers import factorize
 
 __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS",
            "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup",
-           "locked_response", "energy_shares", "ENERGY_GROUPS"]
+           "locked_response", "locked_mesh", "energy_shares", "ENERGY_GROUPS"]
 
 Array = NDArray[np.float64]
 
@@ -109,15 +109,9 @@ def _bottom_offset(stack: Stack) -> tuple[int, int]:
     return b.i0, b.j0
 
 
-def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float,
-                 sheet_bending_factor: float = 1.0
+def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float
                  ) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
-    """Free-DOF mask, hinge stiffness with locks, and the loaded (top-layer) nodes.
-
-    ``sheet_bending_factor`` multiplies K_B of the sheets' bending hinges (1: Eq.
-    FBStiffness as written; a large value makes the panels nearly rigid, a sensitivity
-    check only)."""
-    check_range("sheet_bending_factor", sheet_bending_factor, 0.0, lo_open=True)
+    """Free-DOF mask, hinge stiffness with locks, and the loaded (top-layer) nodes."""
     if supports not in SUPPORTS:
         raise ValueError(f"supports = {supports!r} must be one of {', '.join(SUPPORTS)}")
     if locks not in LOCKS:
@@ -144,19 +138,17 @@ def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float,
         if int(locked.sum()) != len(sel) * mesh.refine:
             raise ValueError(f"locks = {locks!r}: the stack's bottom layer lacks those creases")
     k[locked] *= lock_factor
-    k[mesh.sheet_bending] *= sheet_bending_factor
     top = mesh.stack.n_layers - 1
     return ~fixed.ravel(), k, np.asarray(mesh.layer_vertex_nodes[top])
 
 
 def locked_response(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
-                    lock_factor: float = DEFAULTS["lock_factor"],
-                    sheet_bending_factor: float = 1.0):
+                    lock_factor: float = DEFAULTS["lock_factor"]):
     """Linear response of the locked stack to a total force of 1 N on the top-layer
     nodes along x, y and z: ``(C, u, model)`` with the compliance ``C`` (3, 3) [m/N]
     (see LockedStiffness), the displacements ``u`` (n_dof, 3) [m] of the three load
     cases and the model with the locked hinge stiffnesses."""
-    free, k, nodes = locked_setup(mesh, supports, locks, lock_factor, sheet_bending_factor)
+    free, k, nodes = locked_setup(mesh, supports, locks, lock_factor)
     model = mesh.model.with_hinge_stiffness(k)
     lu = factorize(model.stiffness(free), "locked stiffness")
     n = model.n_dof
@@ -170,10 +162,24 @@ def locked_response(mesh: StackMesh, supports: str = "axis", locks: str = "a_lin
 
 
 def locked_compliance(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
-                      lock_factor: float = DEFAULTS["lock_factor"],
-                      sheet_bending_factor: float = 1.0) -> Array:
+                      lock_factor: float = DEFAULTS["lock_factor"]) -> Array:
     """Compliance matrix (3, 3) [m/N] of the loaded top-layer nodes (see LockedStiffness)."""
-    return locked_response(mesh, supports, locks, lock_factor, sheet_bending_factor)[0]
+    return locked_response(mesh, supports, locks, lock_factor)[0]
+
+
+def locked_mesh(cell: MiuraCell, link: Link, theta: float, *,
+                u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
+                sheet: Material = PAPERBOARD, link_material: Material | None = None,
+                refine: int = 1, check_contact: bool = False,
+                sheet_bending_factor: float = 1.0) -> StackMesh:
+    """The meshed basic assembly at fold angle ``theta`` [rad] for the locked studies
+    (parameters as :func:`locked_stiffness`)."""
+    th = float(check_theta(theta))
+    mat = link_material or Material(MYLAR.E, MYLAR.nu, link.t)
+    stack = Stack.basic_assembly(cell, link, u=tuple(u), v=v)
+    return mesh_stack(stack, th, sheet=sheet, link=mat, refine=refine,
+                      check_contact=check_contact
+                      ).with_sheet_bending_factor(sheet_bending_factor)
 
 
 ENERGY_GROUPS = ("link_bars", "sheet_bars", "link_bending", "link_hinges",
@@ -197,24 +203,23 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
     """
     if axis not in (0, 1, 2):
         raise ValueError(f"axis = {axis} must be 0, 1 or 2")
-    mat = link_material or Material(MYLAR.E, MYLAR.nu, link.t)
-    mesh = mesh_stack(Stack.basic_assembly(cell, link, u=tuple(u), v=v), float(theta),
-                      sheet=sheet, link=mat, check_contact=False)
-    _, U, model = locked_response(mesh, supports, locks, lock_factor, sheet_bending_factor)
+    mesh = locked_mesh(cell, link, theta, u=u, v=v, sheet=sheet, link_material=link_material,
+                       sheet_bending_factor=sheet_bending_factor)
+    _, U, model = locked_response(mesh, supports, locks, lock_factor)
     dL, dphi = model.element_rates(model.X0, U[:, axis].reshape(-1, 3))
     e_bar = 0.5 * model.k_bar * dL**2
     e_hinge = 0.5 * model.k_hinge * dphi**2
     in_link_bar = (model.bars >= mesh.n_lattice_nodes).all(axis=1)
     hl = model.hinges >= mesh.n_lattice_nodes
     kind = model.hinge_kind
-    bend = kind == HINGE_BEND
+    sheet_bend = mesh.sheet_bending
     locked = (kind == HINGE_FOLD) & (model.k_hinge > mesh.model.k_hinge * (1 + 1e-12))
     groups = {
         "link_bars": e_bar[in_link_bar].sum(), "sheet_bars": e_bar[~in_link_bar].sum(),
-        "link_bending": e_hinge[bend & hl.all(axis=1)].sum(),
+        "link_bending": e_hinge[(kind == HINGE_BEND) & ~sheet_bend].sum(),
         "link_hinges": e_hinge[kind == HINGE_LINK].sum(),
-        "bending_link_panels": e_hinge[bend & hl.any(axis=1) & ~hl.all(axis=1)].sum(),
-        "bending_plain_panels": e_hinge[bend & ~hl.any(axis=1)].sum(),
+        "bending_link_panels": e_hinge[sheet_bend & hl.any(axis=1)].sum(),
+        "bending_plain_panels": e_hinge[sheet_bend & ~hl.any(axis=1)].sum(),
         "sheet_folds": e_hinge[(kind == HINGE_FOLD) & ~locked].sum(),
         "locks": e_hinge[(kind == HINGE_FOLD) & locked].sum(),
     }
@@ -253,12 +258,10 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
     >>> bool(Kz > max(Kx, Ky) > 0)
     True
     """
-    th = float(check_theta(theta))
-    mat = link_material or Material(MYLAR.E, MYLAR.nu, link.t)
-    stack = Stack.basic_assembly(cell, link, u=tuple(u), v=v)
-    mesh = mesh_stack(stack, th, sheet=sheet, link=mat, refine=refine,
-                      check_contact=check_contact)
-    C = locked_compliance(mesh, supports, locks, lock_factor, sheet_bending_factor)
+    mesh = locked_mesh(cell, link, theta, u=u, v=v, sheet=sheet, link_material=link_material,
+                       refine=refine, check_contact=check_contact,
+                       sheet_bending_factor=sheet_bending_factor)
+    C = locked_compliance(mesh, supports, locks, lock_factor)
     return LockedStiffness(K_x=float(1 / C[0, 0]), K_y=float(1 / C[1, 1]),
                            K_z=float(1 / C[2, 2]), compliance=C, counts=mesh.counts)
 

@@ -7,11 +7,26 @@ import pytest
 from origami_core import Link, MiuraCell
 from origami_core.mechanics import SingularStiffnessError, mesh_sheet, mgdcm
 from origami_core.mechanics.elements import HINGE_BLOCKS, dihedral_angles, dihedral_blocks
-from origami_core.mechanics.folding import flat_buckling, folding_setup, rigid_velocity
+from origami_core.mechanics.folding import (
+    flat_buckling,
+    folding_setup,
+    folding_supports,
+    rigid_velocity,
+)
 from origami_core.mechanics.solvers import factorize_data
 from origami_core.stack import Stack
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
+
+
+def _folding_sheet(n):
+    """An n x n-panel sheet pre-folded 5 deg with the paper's edge supports and unit -x
+    folding loads on its i = n edge: (mesh, free mask, load (n_nodes, 3))."""
+    m = mesh_sheet(CELL, n, n, theta=np.deg2rad(5.0))
+    free, load_nodes = folding_supports(m)
+    P = np.zeros((m.model.n_nodes, 3))
+    P[load_nodes, 0] = -1.0
+    return m, free, P
 
 
 def _sheet_state(n=8):
@@ -110,15 +125,8 @@ def test_geometric_stiffness_is_tangent_minus_material():
 def test_mgdcm_methods_give_the_same_path_and_reuse_the_tangent():
     """Dense, banded and SuperLU factorisations trace the same sheet path; one assembly per
     increment is saved by reusing the converged tangent as the next predictor's."""
-    m = mesh_sheet(CELL, 6, 6, theta=np.deg2rad(5.0))
-    fixed = np.zeros((m.model.n_nodes, 3), bool)
-    fixed[m.node(0, 0, 0)] = True
-    fixed[m.node(0, 0, 2), [0, 2]] = True
-    fixed[m.node(0, 6, 0), 2] = True
-    P = np.zeros((m.model.n_nodes, 3))
-    P[[n for n, (i, _) in zip(m.layer_vertex_nodes[0], m.layer_vertex_ij[0], strict=True)
-       if i == 6], 0] = -1.0
-    paths = [mgdcm(m.model, ~fixed.ravel(), lambda x, dx: P.ravel(), n_steps=6, lam0=0.01,
+    m, free, P = _folding_sheet(6)
+    paths = [mgdcm(m.model, free, lambda x, dx: P.ravel(), n_steps=6, lam0=0.01,
                    tol=1e-7, method=meth) for meth in ("dense", "banded", "superlu")]
     for p in paths[1:]:
         assert np.allclose(p.x, paths[0].x, atol=1e-9) and np.allclose(p.lam, paths[0].lam)
@@ -203,16 +211,9 @@ def test_modified_corrector_follows_the_newton_path_with_fewer_factorisations():
     contract by less than refresh_rate) solves the same constraint as the Newton corrector:
     the same increments to within 100 tol (relative to the path's largest displacement),
     with fewer factorisations; and it traces the exact von Mises snap-through."""
-    m = mesh_sheet(CELL, 6, 6, theta=np.deg2rad(5.0))
-    fixed = np.zeros((m.model.n_nodes, 3), bool)
-    fixed[m.node(0, 0, 0)] = True
-    fixed[m.node(0, 0, 2), [0, 2]] = True
-    fixed[m.node(0, 6, 0), 2] = True
-    P = np.zeros((m.model.n_nodes, 3))
-    P[[n for n, (i, _) in zip(m.layer_vertex_nodes[0], m.layer_vertex_ij[0], strict=True)
-       if i == 6], 0] = -1.0
+    m, free, P = _folding_sheet(6)
     tol = 1e-8
-    r = {c: mgdcm(m.model, ~fixed.ravel(), lambda x, dx: P.ravel(), n_steps=20, lam0=0.01,
+    r = {c: mgdcm(m.model, free, lambda x, dx: P.ravel(), n_steps=20, lam0=0.01,
                   tol=tol, corrector=c) for c in ("newton", "modified")}
     newton, mod = r["newton"], r["modified"]
     assert mod.converged and mod.n_increments == newton.n_increments == 20
