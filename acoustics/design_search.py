@@ -105,9 +105,8 @@ _OBJECT_CACHE: dict = {}  # per process: triangle -> object band
 
 def _spec(p: _Geometry, x: dict):
     """CloakSpec of the design ``x`` (t, hole_diameter, hole_pitch, member_scale)."""
-    kw = dict(t=x["t"], hole_diameter=x["hole_diameter"], hole_pitch=x["hole_pitch"])
-    c0 = derive_design(p.spec(**kw, member_c=None), build_stack=False).info["c"]
-    return p.spec(**kw, member_c=x["member_scale"] * c0), c0
+    return p.member_spec(x["member_scale"], t=x["t"], hole_diameter=x["hole_diameter"],
+                         hole_pitch=x["hole_pitch"])
 
 
 def design_height(p: _Geometry, x: dict) -> float:

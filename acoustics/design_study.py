@@ -111,10 +111,8 @@ def evaluate_design(p: _Geometry, layout, opts, model: str = "impedance",
     object solve.  Raises ValueError when the design cannot be built (e.g. a
     layer holds no whole Miura panel).
     """
-    spec = p.spec(**spec_kw)
-    if member_scale != 1.0:
-        c0 = derive_design(spec, build_stack=False).info["c"]
-        spec = p.spec(**spec_kw, member_c=member_scale * c0)
+    spec = p.spec(**spec_kw) if member_scale == 1.0 else p.member_spec(member_scale,
+                                                                        **spec_kw)[0]
     design = derive_design(spec, build_stack=(model == "impedance"))
     cm = design.cmap
     key = (round(cm.w, 12), round(cm.H1, 12), round(cm.H2, 12), opts)

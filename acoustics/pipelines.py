@@ -93,6 +93,13 @@ class _Geometry:
         d.update(kw)
         return CloakSpec(**d)
 
+    def member_spec(self, member_scale: float = 1.0, **kw) -> tuple[CloakSpec, float]:
+        """The spec with the triangle member ``c = member_scale * c_matched`` and
+        ``c_matched``, the anisotropy-matched member of the same plates (``kw``
+        override the parameters as in :meth:`spec`)."""
+        c0 = derive_design(self.spec(**kw, member_c=None), build_stack=False).info["c"]
+        return self.spec(**kw, member_c=member_scale * c0), c0
+
     def layout(self) -> SceneLayout:
         return SceneLayout(self.margin_x, self.margin_y, self.obs_gap, self.incidence,
                            self.waist)
