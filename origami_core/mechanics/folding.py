@@ -310,6 +310,9 @@ def miura_misfit(mesh: StackMesh, x: Array, layer: int = 0) -> float:
     (panel bending)."""
     from scipy.optimize import minimize_scalar
 
+    n_layers = len(mesh.layer_vertex_ij)
+    if int(layer) != layer or not 0 <= layer < n_layers:
+        raise ValueError(f"layer = {layer} must be an integer in [0, {n_layers - 1}]")
     cell = mesh.stack.cell
     ij = mesh.layer_vertex_ij[layer]
     P = x[mesh.layer_vertex_nodes[layer]]

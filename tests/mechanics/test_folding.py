@@ -84,3 +84,9 @@ def test_miura_misfit_is_zero_for_any_rigid_placement_of_a_rigid_state():
         assert miura_misfit(m, X, layer=1) < 1e-7
     noisy = m.model.X0 + rng.normal(0.0, 1e-3, m.model.X0.shape)
     assert 0.5e-3 / 0.04 < miura_misfit(m, noisy) < 1.8e-3 / 0.04
+
+
+def test_miura_misfit_rejects_a_missing_layer():
+    m = folding_setup(ST90, beta0=np.deg2rad(88.0)).mesh
+    with pytest.raises(ValueError, match="layer = 2"):
+        miura_misfit(m, m.model.X0, layer=2)
