@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import special
 
-from origami_core.cases import check_range
+from origami_core.validation import check_range
 
 __all__ = ["rigid_cylinder_scattered", "series_terms"]
 

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from origami_core import Link, LinkSite, MiuraCell, Sheet, Stack
-from origami_core.cases import check_range
+from origami_core.validation import check_range
 
 from .design import (
     GroundCloakMap,

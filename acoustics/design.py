@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from origami_core.cases import check_range
+from origami_core.validation import check_range
 
 __all__ = ["GroundCloakMap", "family_member", "design_triangle", "hole_inertance",
            "slit_inertance", "hole_end_correction", "slit_end_correction", "PlateMedium",

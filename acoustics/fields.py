@@ -29,7 +29,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from origami_core.cases import check_range
+from origami_core.validation import check_range
 
 __all__ = ["PlaneWave", "GaussianBeam", "WithImage", "Field", "PlaneWaves",
            "evaluate_plane_waves", "sample_fields"]

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from origami_core.cases import check_range
+from origami_core.validation import check_range
 
 from .fields import Field, PlaneWave
 

@@ -30,8 +30,8 @@ from numpy.typing import NDArray
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
-from origami_core.cases import check_range
 from origami_core.threads import single_threaded_blas
+from origami_core.validation import check_range
 
 from . import forms
 from .constants import C0, TIME_CONVENTION, wavelength, wavenumber

@@ -60,8 +60,8 @@ from scipy import sparse
 from scipy.linalg.blas import zgemm
 from scipy.sparse.linalg import splu
 
-from origami_core.cases import check_range
 from origami_core.threads import single_threaded_blas
+from origami_core.validation import check_range
 
 from .fields import Field
 from .solve import HelmholtzSystem, SolverOptions

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from origami_core.cases import check_range
+from origami_core.validation import check_range
 
 __all__ = ["CellResult", "plate_cell"]
 

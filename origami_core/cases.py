@@ -33,51 +33,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .validation import ParameterError, check_range
+
 __all__ = ["CaseError", "Case", "param", "parse_params", "load_case", "case_keys", "check_range"]
 
 
-class CaseError(ValueError):
-    """A case file or parameter is invalid; the message is one line for the user."""
-
-
-def check_range(
-    name: str,
-    value: Any,
-    lo: float | None = None,
-    hi: float | None = None,
-    *,
-    lo_open: bool = False,
-    hi_open: bool = False,
-    unit: str = "",
-) -> None:
-    """Raise :class:`CaseError` unless every element of ``value`` lies in the range.
-
-    ``value`` may be a scalar or an array; NaN is always rejected.
-
-    >>> check_range("a", 0.04, 0.0, lo_open=True, unit="m")
-    >>> check_range("a", -1.0, 0.0, lo_open=True, unit="m")
-    Traceback (most recent call last):
-    ...
-    origami_core.cases.CaseError: a = -1 m is outside the allowed range (0, inf) m
-    """
-    import numpy as np
-
-    arr = np.asarray(value, dtype=float)
-    bad = np.isnan(arr)
-    if lo is not None:
-        bad |= (arr <= lo) if lo_open else (arr < lo)
-    if hi is not None:
-        bad |= (arr >= hi) if hi_open else (arr > hi)
-    if np.any(bad):
-        shown = arr[bad].flat[0] if arr.ndim else float(arr)
-        left = "(" if lo_open or lo is None else "["
-        right = ")" if hi_open or hi is None else "]"
-        lo_s = "-inf" if lo is None else f"{lo:g}"
-        hi_s = "inf" if hi is None else f"{hi:g}"
-        u = f" {unit}" if unit else ""
-        raise CaseError(
-            f"{name} = {shown:g}{u} is outside the allowed range {left}{lo_s}, {hi_s}{right}{u}"
-        )
+# A case-file problem is a parameter problem: one class, so every check in the suite
+# raises what the CLI maps to one line and exit status 2.
+CaseError = ParameterError
 
 
 def param(

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .cases import check_range
+from .validation import check_range
 
 __all__ = ["MiuraCell", "MiuraGeometry", "Link", "check_theta", "panel_frame"]
 

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .cases import check_range
 from .geometry import Link, MiuraCell, check_theta
+from .validation import check_range
 
 __all__ = [
     "compat_constants",

@@ -23,7 +23,6 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .cases import check_range
 from .geometry import Link, MiuraCell, check_theta
 from .kinematics import (
     _SNAP,
@@ -34,6 +33,7 @@ from .kinematics import (
     sway_angle,
     top_offset,
 )
+from .validation import check_range
 
 __all__ = ["Sheet", "LinkSite", "Stack", "StackState", "CrossSection"]
 

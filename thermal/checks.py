@@ -1,6 +1,6 @@
 """Input checks shared by the thermal models: one-line ValueErrors naming the parameter.
 
-All checks raise :class:`origami_core.cases.CaseError` (a ``ValueError``) whose
+All checks raise :class:`origami_core.validation.ParameterError` (a ``ValueError``) whose
 message names the parameter, the offending value and the allowed range, so the
 CLI prints it as one line and exits with status 2.
 """
@@ -10,40 +10,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from origami_core.cases import CaseError, check_range
+from origami_core.cases import CaseError
+from origami_core.validation import check_count, check_positive, check_range
 
 __all__ = ["check_count", "check_temperatures", "check_positive", "check_emissivity"]
-
-
-def check_count(name: str, value: ArrayLike, lo: int) -> NDArray[np.int64]:
-    """Return ``value`` as an int array after checking it holds integers >= ``lo``.
-
-    Integer-valued floats (7.0) are accepted; 2.5, NaN, inf and booleans are not.
-
-    >>> check_count("N", [2, 7], 2).tolist()
-    [2, 7]
-    >>> check_count("N", 2.5, 2)
-    Traceback (most recent call last):
-    ...
-    origami_core.cases.CaseError: N = 2.5 is not an integer; allowed: integers >= 2
-    """
-    arr = np.asarray(value)
-    if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number):
-        raise CaseError(f"{name} = {value!r} is not an integer; allowed: integers >= {lo}")
-    f = arr.astype(float)
-    bad = ~np.isfinite(f) | (f != np.round(f))
-    if np.any(bad):
-        shown = f[bad].flat[0] if f.ndim else float(f)
-        raise CaseError(f"{name} = {shown:g} is not an integer; allowed: integers >= {lo}")
-    check_range(name, f, lo)
-    return f.astype(np.int64)
-
-
-def check_positive(name: str, value: ArrayLike, unit: str = "") -> NDArray[np.float64]:
-    """Return ``value`` as a float array after checking every element is > 0 and finite."""
-    arr = np.asarray(value, dtype=float)
-    check_range(name, arr, 0.0, np.inf, lo_open=True, hi_open=True, unit=unit)
-    return arr
 
 
 def check_emissivity(name: str, value: ArrayLike) -> NDArray[np.float64]:
@@ -60,7 +30,7 @@ def check_temperatures(T_hot: ArrayLike, T_cold: ArrayLike,
     >>> check_temperatures(383.0, 400.0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    origami_core.cases.CaseError: T_cold = 400 K must be below T_hot = 383 K; allowed ...
+    origami_core.validation.ParameterError: T_cold = 400 K must be below T_hot = 383 K; allowed ...
     """
     th = np.asarray(T_hot, dtype=float)
     tc = np.asarray(T_cold, dtype=float)

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from origami_core.cases import check_range
+from origami_core.validation import check_range
 
 __all__ = [
     "ConstantEmissivity",

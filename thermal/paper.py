@@ -42,7 +42,7 @@ def _checked(N, n, T_hot, T_cold, area, link_length, link_width, link_thickness,
     t = check_positive("link_thickness", link_thickness, "m")
     eps = check_emissivity("emissivity", emissivity)
     k = np.asarray(conductivity, dtype=float)
-    from origami_core.cases import check_range
+    from origami_core.validation import check_range
 
     check_range("conductivity", k, 0.0, np.inf, hi_open=True, unit="W/m/K")
     sigma = check_positive("sigma", sigma, "W/m^2/K^4")

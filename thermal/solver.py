@@ -49,7 +49,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from origami_core.cases import CaseError, check_range
+from origami_core.cases import CaseError
+from origami_core.validation import ConvergenceError, check_range
 
 from .checks import check_count, check_emissivity, check_positive, check_temperatures
 from .constants import SIGMA, T_SPACE
@@ -60,10 +61,6 @@ __all__ = ["LayerSolution", "ConvergenceError", "solve_layers"]
 
 Array = NDArray[np.float64]
 _EPS = np.finfo(float).eps
-
-
-class ConvergenceError(RuntimeError):
-    """The Newton iteration did not converge; the message says for which configuration."""
 
 
 @dataclass(frozen=True)

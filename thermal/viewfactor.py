@@ -24,7 +24,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from origami_core.cases import CaseError, check_range
+from origami_core.cases import CaseError
+from origami_core.validation import check_range
 
 __all__ = ["disc_view_factor", "edge_view_factor", "view_factor_mc", "polygon_area_perimeter"]
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..cases import check_range
+from ..validation import check_range
 
 __all__ = ["Material", "PAPERBOARD", "MYLAR", "fold_stiffness", "bend_stiffness",
            "triangle_bar_stiffness", "L_STAR_OVER_T"]

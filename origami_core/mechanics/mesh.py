@@ -31,10 +31,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import Delaunay
 
-from ..cases import check_range
 from ..geometry import Link, MiuraCell, check_theta
 from ..kinematics import sway_angle, top_offset
 from ..stack import Sheet, Stack, StackState
+from ..validation import check_range
 from .materials import (
     L_STAR_OVER_T,
     MYLAR,

@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 from scipy.linalg import get_lapack_funcs
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+from ..validation import ConvergenceError, ParameterError
 from .model import BarHingeModel, SparseAssembler, held_blas
 
 __all__ = ["ConvergenceError", "SingularStiffnessError", "factorize", "factorize_data",
@@ -40,11 +41,7 @@ __all__ = ["ConvergenceError", "SingularStiffnessError", "factorize", "factorize
 Array = NDArray[np.float64]
 
 
-class ConvergenceError(RuntimeError):
-    """A Newton or MGDCM iteration did not converge (the message says where and why)."""
-
-
-class SingularStiffnessError(ValueError):
+class SingularStiffnessError(ParameterError):
     """The free-DOF stiffness is singular: a mechanism or rigid motion is left unconstrained."""
 
 

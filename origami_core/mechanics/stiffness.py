@@ -34,9 +34,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ..cases import check_range
 from ..geometry import Link, MiuraCell, check_theta
 from ..stack import Stack
+from ..validation import check_range
 from .materials import MYLAR, PAPERBOARD, Material
 from .mesh import StackMesh, mesh_stack
 from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK
