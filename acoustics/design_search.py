@@ -50,7 +50,8 @@ import xarray as xr
 from scipy.optimize import minimize
 
 from origami_core.cases import param
-from origami_core.runner import PipelineResult, RunContext
+from origami_core.pipeline import Pipeline, PipelineResult, RunContext
+from origami_core.stack import Stack
 
 from .band import band_ratio
 from .cloak import derive_design
@@ -261,10 +262,14 @@ def _pool(workers: int):
     return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
 
 
-class CloakDesignSearch:
+class CloakDesignSearch(Pipeline):
     name = "cloak_design_search"
     description = "combined search of the impedance cloak (t, holes, pitch, member) on a band"
     Params = DesignSearchParams
+
+    def stack(self, p: DesignSearchParams) -> Stack:
+        """The origami Stack of the case's base design (one Miura sheet per plate)."""
+        return derive_design(p.spec()).stack
 
     def run(self, p: DesignSearchParams, ctx: RunContext) -> PipelineResult:
         t0 = time.perf_counter()

@@ -46,7 +46,8 @@ import numpy as np
 import xarray as xr
 
 from origami_core.cases import param
-from origami_core.runner import PipelineResult, RunContext
+from origami_core.pipeline import Pipeline, PipelineResult, RunContext
+from origami_core.stack import Stack
 
 from . import figures
 from .band import band_ratio
@@ -182,10 +183,14 @@ def _vars(rows: list[dict], dims: tuple[str, ...], shape: tuple[int, ...], prefi
     return out
 
 
-class CloakDesignStudy:
+class CloakDesignStudy(Pipeline):
     name = "cloak_design"
     description = "design study of the transfer-impedance cloak: s_cloak / s_object per design"
     Params = DesignStudyParams
+
+    def stack(self, p: DesignStudyParams) -> Stack:
+        """The origami Stack of the case's base design (one Miura sheet per plate)."""
+        return derive_design(p.spec()).stack
 
     def run(self, p: DesignStudyParams, ctx: RunContext) -> PipelineResult:
         t0 = time.perf_counter()

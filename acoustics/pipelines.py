@@ -16,7 +16,8 @@ import numpy as np
 import xarray as xr
 
 from origami_core.cases import param
-from origami_core.runner import PipelineResult, RunContext
+from origami_core.pipeline import Pipeline, PipelineResult, RunContext
+from origami_core.stack import Stack
 
 from . import figures
 from .cloak import (
@@ -198,10 +199,14 @@ class CloakParams(_Geometry):
             raise ValueError(f"default_model = {self.default_model!r} must be one of models")
 
 
-class Cloak:
+class Cloak(Pipeline):
     name = "acoustic_cloak"
     description = "ground cloak at 300 Hz: object vs cloak for each plate model, design scan"
     Params = CloakParams
+
+    def stack(self, p: CloakParams) -> Stack:
+        """The origami Stack of the derived cloak (one Miura sheet per plate)."""
+        return derive_design(p.spec()).stack
 
     def run(self, p: CloakParams, ctx: RunContext) -> PipelineResult:
         t0 = time.perf_counter()
@@ -372,10 +377,14 @@ def _band(freqs, ratio, f0, thresh):
     return float(f_lo), float(f_hi)
 
 
-class CloakBandwidth:
+class CloakBandwidth(Pipeline):
     name = "cloak_bandwidth"
     description = "s_object and s_cloak over 200..400 Hz and 30..60 deg incidence (one assembly)"
     Params = BandwidthParams
+
+    def stack(self, p: BandwidthParams) -> Stack:
+        """The origami Stack of the derived cloak (one Miura sheet per plate)."""
+        return derive_design(p.spec()).stack
 
     def run(self, p: BandwidthParams, ctx: RunContext) -> PipelineResult:
         t0 = time.perf_counter()
@@ -480,10 +489,14 @@ class DeploymentParams(_Geometry):
                                lo_open=True)
 
 
-class CloakDeployment:
+class CloakDeployment(Pipeline):
     name = "cloak_deployment"
     description = "s_cloak of the same Stack at fold angles between stowed and deployed"
     Params = DeploymentParams
+
+    def stack(self, p: DeploymentParams) -> Stack:
+        """The origami Stack of the derived cloak (one Miura sheet per plate)."""
+        return derive_design(p.spec()).stack
 
     def run(self, p: DeploymentParams, ctx: RunContext) -> PipelineResult:
         t0 = time.perf_counter()

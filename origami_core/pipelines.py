@@ -13,7 +13,7 @@ from .cases import param
 from .geometry import MiuraCell
 from .kinematics import classify, link_grid, locking_angle_grid, sway_angle
 from .packing import packing_ratio_grid
-from .runner import PipelineResult, RunContext
+from .pipeline import Pipeline, PipelineResult, RunContext
 from .stack import Stack
 
 __all__ = ["KinematicsParams", "Kinematics", "design_fraction", "flat_foldable_lower_edge"]
@@ -64,7 +64,7 @@ def flat_foldable_lower_edge(cell: MiuraCell, d: float, tol: float = 1e-10) -> f
 _GRID_KEYS = ("a", "b", "gamma_deg", "eta_deg", "d")
 
 
-class Kinematics:
+class Kinematics(Pipeline):
     name = "kinematics"
     description = "rigid folding paths, classification, packing ratio and design-space maps"
     Params = KinematicsParams

@@ -23,7 +23,7 @@ import os
 import shutil
 import tempfile
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from importlib.metadata import entry_points, version
 from pathlib import Path
 from typing import Any
@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from .cases import Case, CaseError, load_case, parse_params
+from .pipeline import PipelineResult, RunContext
 
 __all__ = [
     "RunContext",
@@ -49,25 +50,6 @@ GROUP = "spaced_origami.pipelines"
 
 class RunExistsError(FileExistsError):
     """The run directory exists and ``force`` was not given."""
-
-
-@dataclass
-class RunContext:
-    """How a pipeline should run: quick settings for tests, progress bars, where to write."""
-
-    quick: bool = False
-    progress: bool = True
-    out_dir: Path | None = None
-    figures: bool = True  # False inside sweeps: a pipeline may skip building figures
-
-
-@dataclass
-class PipelineResult:
-    """What a pipeline returns: one labelled dataset, headline numbers, figures."""
-
-    dataset: Any  # xarray.Dataset
-    summary: dict[str, Any]
-    figures: dict[str, Any] = field(default_factory=dict)  # name -> matplotlib Figure
 
 
 def pipelines() -> dict[str, Any]:

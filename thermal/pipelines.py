@@ -15,7 +15,7 @@ import numpy as np
 import xarray as xr
 
 from origami_core.cases import param
-from origami_core.runner import PipelineResult, RunContext
+from origami_core.pipeline import Pipeline, PipelineResult, RunContext
 from origami_core.stack import Stack
 
 from .constants import ALUMINIUM_DENSITY, SIGMA, T_SPACE
@@ -144,7 +144,7 @@ def _v(dims, data, units, long_name):
     return (dims, np.asarray(data), dict(units=units, long_name=long_name))
 
 
-class HeatShield:
+class HeatShield(Pipeline):
     name = "heat_shield"
     description = ("heat shield: deployed and swayed states, layer temperatures, R and heat "
                    "load (Eq. Thermal_R and a coupled eps(T), k(T) model)")
@@ -308,7 +308,7 @@ class HeatShield:
         return PipelineResult(ds, summary, figs)
 
 
-class HeatShieldTrade:
+class HeatShieldTrade(Pipeline):
     name = "heat_shield_trade"
     description = ("heat shield trade study: R over N layers x n links x sway states "
                    "(Eq. Thermal_R and the coupled eps(T), k(T) model)")

@@ -11,7 +11,8 @@ import xarray as xr
 from ..assembly import AssemblyParams
 from ..cases import param
 from ..geometry import Link, MiuraCell
-from ..runner import PipelineResult, RunContext
+from ..pipeline import Pipeline, PipelineResult, RunContext
+from ..stack import Stack
 from .materials import Material
 
 __all__ = ["StiffnessParams", "Stiffness", "FoldingPathsParams", "FoldingPaths"]
@@ -67,10 +68,15 @@ class StiffnessParams(AssemblyParams):
         "gets the d, w, t exponents)", lo=0.0, lo_open=True)
 
 
-class Stiffness:
+class Stiffness(Pipeline):
     name = "stiffness"
     description = "locked-state linear stiffness K_x, K_y, K_z vs eta, eta*, K*, sensitivity"
     Params = StiffnessParams
+
+    def stack(self, p: StiffnessParams) -> Stack:
+        """The basic assembly at the paper's isotropic link angle eta* = 56 deg (the study
+        sweeps eta; this is the design its headline is about)."""
+        return Stack.basic_assembly(p.cell(), p.link(np.deg2rad(PAPER_ETA_STAR_DEG)))
 
     def run(self, p: StiffnessParams, ctx: RunContext) -> PipelineResult:
         from ..kinematics import locking_angle_grid
@@ -306,10 +312,14 @@ class FoldingPathsParams(AssemblyParams):
                                       lo=1.0)
 
 
-class FoldingPaths:
+class FoldingPaths(Pipeline):
     name = "folding_paths"
     description = "elastic folding paths (MGDCM) vs the rigid paths for eta = 60, 120, 90 deg"
     Params = FoldingPathsParams
+
+    def stack(self, p: FoldingPathsParams) -> Stack:
+        """The basic assembly of the first path's link angle ``etas[0]``."""
+        return Stack.basic_assembly(p.cell(), p.link(p.etas[0]))
 
     def run(self, p: FoldingPathsParams, ctx: RunContext) -> PipelineResult:
         from ..kinematics import classify
