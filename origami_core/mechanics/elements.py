@@ -50,7 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["bar_lengths", "dihedral_angles", "dihedral_blocks", "hinge_spring_tangent", "HingeWork",
-           "wrap_to_pi", "HINGE_BLOCKS", "TANGENT_BLOCKS"]
+           "HingeGeometry", "wrap_to_pi", "HINGE_BLOCKS", "TANGENT_BLOCKS"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -191,7 +191,7 @@ def hinge_spring_tangent(xT: Array, hinges: IntArray, k: Array, phi0: Array,
     overwritten by the next call with the same ``work``.  ``hT``: ``hinges.T`` as a
     contiguous array, if the caller keeps one.
     """
-    geo = _Geometry(xT, hinges, hT)
+    geo = HingeGeometry(xT, hinges, hT)
     phi, grad = geo.angle(), geo.gradient()
     s = k * wrap_to_pi(phi - phi0)
     if not geometric:  # material part only: the ten outer products of the node gradients
@@ -276,7 +276,7 @@ _TERM_MAP = np.ascontiguousarray(np.stack(
     [_NODE_OF_EDGE[:, _EDGE.index(e)] * sign for e, sign in _TERMS], axis=1))
 
 
-def _tangent_vectors(geo: _Geometry, k: Array, s: Array, out: Array) -> None:
+def _tangent_vectors(geo: HingeGeometry, k: Array, s: Array, out: Array) -> None:
     """The 15 per-hinge vectors (15, 3, n) of the tangent's outer products (slots above).
 
     Pairs of the same form (m- and n-side) are computed as stacked (3, 2, n) arrays.
@@ -314,13 +314,17 @@ def _tangent_vectors(geo: _Geometry, k: Array, s: Array, out: Array) -> None:
     out[_Y2] -= out[_BZ]
 
 
-class _Geometry:
-    """Edge vectors, normals and the derivative pieces of a batch of hinges.
+class HingeGeometry:
+    """The geometry of a batch of dihedral hinges at given coordinates, shared by the
+    angle, its gradient and its Hessian (the module docstring's notation).
 
     Stacked component-major arrays (the component on axis 0, the hinges on the last):
-    ``D`` (3, 3, n) = edges (a, b, c), ``MN`` (3, 2, n) = normals (m, n), ``sq`` (2, n) =
-    (|m|^2, |n|^2); ``a``, ``b``, ``c``, ``m``, ``n``, ``mm``, ``nn`` are views.
-    ``hT``: the hinges as a contiguous (4, n) array (optional, saves a transpose).
+    ``D`` (3, 3, n) = edges (a, b, c) [m], ``MN`` (3, 2, n) = normals (m, n) [m^2],
+    ``sq`` (2, n) = (|m|^2, |n|^2) [m^4], ``bb`` = |b|^2 [m^2], ``lb`` = |b| [m];
+    ``a``, ``b``, ``c``, ``m``, ``n``, ``mm``, ``nn`` are views.  :meth:`gradient` adds
+    ``G`` = (g_a, g_c) (3, 2, n) [1/m] and ``A``, ``B`` = a.b/|b|^2, c.b/|b|^2 [-].
+    ``xT``: (3, n_nodes) coordinates [m]; ``hT``: the hinges as a contiguous (4, n)
+    array (optional, saves a transpose).
     """
 
     def __init__(self, xT: Array, hinges: IntArray, hT: IntArray | None = None) -> None:
@@ -343,6 +347,7 @@ class _Geometry:
                              "(degenerate triangle)")
 
     def angle(self) -> Array:
+        """Dihedral angles phi (n,) [rad] in [0, 2 pi)."""
         # ((m x n) . b)/|b| = |b| (m . c), since m x n = (m . c) b
         sin = self.lb * np.einsum("ij,ij->j", self.m, self.c)
         return np.mod(np.arctan2(sin, np.einsum("ij,ij->j", self.m, self.n)), 2.0 * np.pi)
@@ -371,7 +376,7 @@ class _Geometry:
 
 def _dihedral(xT: Array, hinges: IntArray, order: int):
     """phi, grad and Hessian blocks (None beyond ``order``) of a batch of hinges."""
-    geo = _Geometry(xT, hinges)
+    geo = HingeGeometry(xT, hinges)
     phi = geo.angle()
     if order == 0:
         return phi, None, None

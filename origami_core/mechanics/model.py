@@ -19,14 +19,12 @@ of :func:`~origami_core.mechanics.elements.hinge_spring_tangent`) in one flat bu
 kept on the model, and a precomputed CSR matrix (``SparseAssembler.scatter``) sends
 every block entry to its position in the upper-triangle data array, so each Newton
 iteration costs one element evaluation and one sparse matrix-vector product (another
-gathers the nodal forces); no COO/CSR conversion.  :mod:`.solvers` maps that data to
+gathers the nodal forces); no COO/CSR conversion.  :mod:`.linalg` maps that data to
 the layout of the factorisation it uses (dense, banded or sparse LU).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from types import SimpleNamespace
 
@@ -37,16 +35,15 @@ from numpy.typing import NDArray
 from ..threads import blas_threads
 from .elements import (
     TANGENT_BLOCKS,
+    HingeGeometry,
     HingeWork,
-    _Geometry,
     bar_lengths,
     dihedral_angles,
     hinge_spring_tangent,
     wrap_to_pi,
 )
 
-__all__ = ["BarHingeModel", "SparseAssembler", "HINGE_FOLD", "HINGE_BEND", "HINGE_LINK",
-           "held_blas"]
+__all__ = ["BarHingeModel", "SparseAssembler", "HINGE_FOLD", "HINGE_BEND", "HINGE_LINK"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -54,27 +51,6 @@ IntArray = NDArray[np.int64]
 HINGE_FOLD = 0  # folding hinge on a sheet crease
 HINGE_BEND = 1  # bending hinge inside a panel (sheet or link)
 HINGE_LINK = 2  # folding hinge between a link and a sheet panel
-
-_HELD = [0]  # depth of held_blas blocks (a BLAS thread limit is process-wide)
-
-
-@contextmanager
-def held_blas(n: int = 1) -> Iterator[None]:
-    """Limit BLAS to ``n`` threads unless an enclosing ``held_blas`` block already does.
-
-    threadpoolctl's limit costs 10-20 us per entry; a solver holds it once around a
-    whole path so that the assembly and factorisation calls inside cost nothing.
-    """
-    if _HELD[0]:
-        yield
-        return
-    _HELD[0] += 1
-    try:
-        with blas_threads(n):
-            yield
-    finally:
-        _HELD[0] -= 1
-
 
 class SparseAssembler:
     """Upper-triangle sparsity pattern of the free-DOF tangent and its scatter maps.
@@ -274,7 +250,7 @@ class BarHingeModel:
         nh = self.hinges.shape[0]
         xT = np.ascontiguousarray(x.T)
         e, L, sb = self._bars(xT)
-        with held_blas(1):  # the hinge tangent's matrix product: one thread (module doc)
+        with blas_threads(1):  # the hinge tangent's matrix product: one thread
             phi, gp, sh, hinge_blocks = hinge_spring_tangent(
                 xT, self.hinges, self.k_hinge, self.phi0, geometric, work=w.hinge, hT=w.hT)
         if not geometric:
@@ -298,7 +274,7 @@ class BarHingeModel:
         xT = np.ascontiguousarray(x.T)
         e, _, sb = self._bars(xT)
         w = self._workspace()
-        geo = _Geometry(xT, self.hinges, w.hT)
+        geo = HingeGeometry(xT, self.hinges, w.hT)
         phi = geo.angle()
         gp = geo.gradient()
         sh = self.k_hinge * wrap_to_pi(phi - self.phi0)
@@ -370,7 +346,7 @@ class BarHingeModel:
         np.negative(bar_blocks[0], out=bar_blocks[2])
         _, _, _, hb = hinge_spring_tangent(xT, self.hinges, np.zeros(len(self.hinges)),
                                            self.phi0, geometric=False)
-        geo = _Geometry(xT, self.hinges)
+        geo = HingeGeometry(xT, self.hinges)
         geo.gradient()
         geo.hessian(scale=np.asarray(s_hinge, float), out=hb[:9])
         return asm.csc(asm.data(bar_blocks, hb))

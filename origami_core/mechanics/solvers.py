@@ -1,4 +1,4 @@
-"""Solvers: linear statics, Newton equilibrium and MGDCM path following.
+"""Equilibrium solvers: linear statics, Newton equilibrium and MGDCM path following.
 
 MGDCM (modified generalized displacement control; Yang & Shieh, AIAA J. 28
 (1990) 2110; Leon, Paulino, Pereira, Menezes & Lages, "A unified library of
@@ -17,6 +17,9 @@ predictor of the increment (the "modified" form).  One factorisation
 per iteration serves both right-hand sides.  An increment that fails to
 converge is retried with half the step (``max_cuts`` times), then the solver
 raises :class:`ConvergenceError` naming the increment, or stops and reports it.
+
+The factorisations are those of :mod:`.linalg`; one MGDCM run is a :class:`_MGDCM`
+(path state, predictor, step control, corrector).
 """
 
 from __future__ import annotations
@@ -26,243 +29,17 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
-from scipy.linalg import get_lapack_funcs
-from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from ..validation import ConvergenceError, ParameterError
-from .model import BarHingeModel, SparseAssembler, held_blas
+from ..threads import blas_threads
+from ..validation import ConvergenceError
+from .linalg import BLAS_THREADS, Factorization, SingularStiffnessError, factorize_data
+from .model import BarHingeModel, SparseAssembler
 
-__all__ = ["ConvergenceError", "SingularStiffnessError", "factorize", "factorize_data",
-           "Factorization", "solve_linear", "newton", "mgdcm", "PathResult"]
+__all__ = ["ConvergenceError", "SingularStiffnessError", "solve_linear", "newton", "NewtonInfo",
+           "mgdcm", "PathResult"]
 
 Array = NDArray[np.float64]
-
-
-class SingularStiffnessError(ParameterError):
-    """The free-DOF stiffness is singular: a mechanism or rigid motion is left unconstrained."""
-
-
-BLAS_THREADS = 1  # threads of scipy's OpenBLAS inside the dense/banded factorisations
-BAND_MAX_FLOPS = 1.5e11  # banded Cholesky (n kd^2) considered up to this cost ("auto")
-BAND_MAX_BYTES = 1e9  # ... and this band storage (kd + 1) n 8 bytes
-PROBE_FLOPS = 2e8  # "auto" above this banded cost: time banded and SuperLU once, keep the faster
-DENSE_MAX_FLOPS = 1.5e9  # dense LU fallback (n^3/3) of a failed banded Cholesky up to this
-
-
-class Factorization:
-    """A factorised tangent: ``solve(rhs)`` for (n,) or (n, k) right-hand sides.
-
-    ``method``: "dense-cholesky", "dense-lu", "banded-cholesky" or "superlu";
-    ``positive_definite``: True where a Cholesky factorisation succeeded (a stable
-    equilibrium), False where the LU fallback was needed, None where not tested.
-    """
-
-    def __init__(self, method: str, solve: Callable[[Array], Array],
-                 positive_definite: bool | None) -> None:
-        self.method = method
-        self._solve = solve
-        self.positive_definite = positive_definite
-
-    def solve(self, rhs: Array) -> Array:
-        return self._solve(np.asarray(rhs, dtype=float))
-
-
-def _singular(what: str, ratio: float, rcond: float) -> SingularStiffnessError:
-    return SingularStiffnessError(
-        f"{what} matrix is singular (pivot ratio {ratio:.1e} < {rcond:g}): "
-        "a mechanism or rigid-body motion is not constrained; add supports or lock creases")
-
-
-def _check_pivots(d: Array, what: str, rcond: float) -> None:
-    d = np.abs(d)
-    if d.size and (not np.all(np.isfinite(d)) or d.min() < rcond * d.max()):
-        ratio = d.min() / d.max() if np.all(np.isfinite(d)) and d.max() > 0 else 0.0
-        raise _singular(what, float(ratio), rcond)
-
-
-def factorize(K: sp.spmatrix, what: str = "stiffness", rcond: float = 1e-13) -> Factorization:
-    """Sparse LU of ``K`` (SuperLU); raises SingularStiffnessError for a singular K.
-
-    The test is on the pivots: ``min |U_ii| < rcond * max |U_ii|`` means a
-    (numerically) zero-energy mode, i.e. an unconstrained mechanism.  The
-    symmetric pattern is ordered by minimum degree on K + K^T with SuperLU's
-    symmetric mode (diagonal pivots preferred), 2-5x faster than COLAMD on the
-    bar-and-hinge tangents (benchmarks/results/mechanics.md).
-    """
-    K = sp.csc_matrix(K)
-    if not np.all(np.isfinite(K.data)):
-        raise ValueError(f"{what} matrix has non-finite entries")
-    try:
-        lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
-                       options=dict(SymmetricMode=True))
-    except RuntimeError as exc:
-        raise SingularStiffnessError(
-            f"{what} matrix is exactly singular ({exc}): a mechanism or rigid-body "
-            "motion is not constrained; add supports or lock creases") from exc
-    _check_pivots(lu.U.diagonal(), what, rcond)
-    return Factorization("superlu", lu.solve, None)
-
-
-class _Layouts:
-    """Per-pattern data of the factorisations (computed once per SparseAssembler)."""
-
-    def __init__(self, asm: SparseAssembler) -> None:
-        n = asm.n_free
-        self.n = n
-        r, c = asm.rows, asm.cols
-        self.dense_up = r + c * n  # Fortran order, upper triangle
-        self.dense_lo = c + r * n
-        # bandwidth-reducing ordering, computed once: natural or reverse Cuthill-McKee
-        best = None
-        g = sp.csr_matrix((np.ones(r.size), (r, c)), shape=(n, n))
-        for perm in (np.arange(n), reverse_cuthill_mckee(g + g.T, symmetric_mode=True)):
-            ip = np.empty(n, dtype=np.int64)
-            ip[perm] = np.arange(n)
-            lo = np.minimum(ip[r], ip[c])
-            hi = np.maximum(ip[r], ip[c])
-            kd = int(np.max(hi - lo)) if r.size else 0
-            if best is None or kd < best[0]:
-                best = (kd, perm, ip, (hi - lo) + lo * (kd + 1))  # lower band storage
-        self.kd, self.perm, self.iperm, self.band_pos = best
-        self.natural = bool(np.array_equal(self.perm, np.arange(n)))
-        self._buffers: dict[str, Array] = {}
-        self.choice: str | None = None  # the method "auto" settled on by timing
-        self.probe_s: dict[str, float] = {}  # those timings [s]
-
-    def zeros(self, name: str, shape: tuple[int, int], reuse: bool | str) -> Array:
-        """A zeroed Fortran-order array; with ``reuse`` the one kept under (name, reuse)."""
-        if reuse is False:
-            return np.zeros(shape, order="F")
-        key = f"{name}:{reuse}"
-        buf = self._buffers.get(key)
-        if buf is None or buf.shape != shape:
-            buf = self._buffers[key] = np.zeros(shape, order="F")
-        else:
-            buf.fill(0.0)
-        return buf
-
-    def auto(self) -> str:
-        """The cheapest of banded Cholesky (n kd^2), dense (n^3/3) and SuperLU, or "probe".
-
-        SuperLU's cost is not known from the pattern: where the banded Cholesky would
-        cost more than PROBE_FLOPS (up to BAND_MAX_FLOPS and BAND_MAX_BYTES), both are
-        timed on the first matrix and the faster is kept for the pattern
-        (benchmarks/results/mechanics.md: a 10 x 10-cell sheet banded 1.5 vs SuperLU
-        6.7 ms; 7 layers of it with links, 23,661 DOF, banded 2.7 vs SuperLU 5.5 s).
-        """
-        if self.choice is not None:
-            return self.choice
-        band, dense = self.n * self.kd**2, self.n**3 / 3.0
-        if band <= min(dense, PROBE_FLOPS):
-            return "banded"
-        if dense <= min(band, PROBE_FLOPS):
-            return "dense"
-        if band <= BAND_MAX_FLOPS and 8.0 * (self.kd + 1) * self.n <= BAND_MAX_BYTES:
-            return "probe"
-        return "dense" if dense <= DENSE_MAX_FLOPS else "superlu"
-
-
-def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiffness",
-                   rcond: float = 1e-13, method: str = "auto",
-                   reuse_buffer: bool | str = False) -> Factorization:
-    """Factorise the symmetric matrix given by its upper-triangle ``data`` on ``asm``.
-
-    ``method``: "dense" (LAPACK Cholesky, LU if not positive definite), "banded"
-    (LAPACK banded Cholesky on a bandwidth-reducing ordering computed once; SuperLU
-    if not positive definite), "superlu", or "auto" (the cheapest by flop count:
-    banded n kd^2 or dense n^3/3 while <= PROBE_FLOPS; banded or SuperLU by timing
-    both once per pattern while the banded cost is <= BAND_MAX_FLOPS; else dense or
-    SuperLU; see ``_Layouts.auto``).  Singular matrices
-    (pivot ratio below ``rcond``) raise :class:`SingularStiffnessError`.
-
-    ``reuse_buffer``: factorise in a dense/banded array kept on ``asm`` (no fresh
-    allocation per call, which costs page faults for arrays of a megabyte); the
-    returned factorisation is then valid only until the next call on the same ``asm``
-    with the same ``reuse_buffer`` (True, or a string naming another buffer).  The
-    solvers use it; the default is a fresh array.
-    """
-    if not np.all(np.isfinite(data)):
-        raise ValueError(f"{what} matrix has non-finite entries")
-    lay = getattr(asm, "_layouts", None)
-    if lay is None:
-        lay = asm._layouts = _Layouts(asm)
-    if method == "auto":
-        method = lay.auto()
-    with held_blas(BLAS_THREADS):
-        if method != "probe":
-            return _factorize(lay, asm, data, what, rcond, method, reuse_buffer)
-        t0 = time.perf_counter()
-        fb = _factorize(lay, asm, data, what, rcond, "banded", reuse_buffer)
-        t1 = time.perf_counter()
-        if fb.method != "banded-cholesky":  # not positive definite: it was SuperLU anyway
-            lay.choice = "superlu"
-            return fb
-        fs = _factorize(lay, asm, data, what, rcond, "superlu", reuse_buffer)
-        t2 = time.perf_counter()
-        tb, ts = t1 - t0, t2 - t1
-        if ts < tb < 2.0 * ts:  # close: time banded again on its now allocated buffer
-            fb = _factorize(lay, asm, data, what, rcond, "banded", reuse_buffer)
-            tb = min(tb, time.perf_counter() - t2)
-        lay.probe_s = {"banded": tb, "superlu": ts}
-        lay.choice = min(lay.probe_s, key=lay.probe_s.get)
-        return fb if lay.choice == "banded" else fs
-
-
-def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcond: float,
-               method: str, reuse: bool | str) -> Factorization:
-    n = lay.n
-    if method == "dense":
-        D = lay.zeros("dense", (n, n), reuse)
-        D.ravel(order="K")[lay.dense_up] = data
-        c, info = _potrf(D, lower=0, overwrite_a=1, clean=0)
-        if info == 0:
-            _check_pivots(np.diagonal(c) ** 2, what, rcond)
-            return Factorization("dense-cholesky", _threaded(lambda b: _potrs(c, b, lower=0)[0]),
-                                 True)
-        method = "dense-lu"
-    if method == "dense-lu":
-        D = lay.zeros("dense", (n, n), reuse)
-        flat = D.ravel(order="K")
-        flat[lay.dense_up] = data
-        flat[lay.dense_lo] = data
-        lu, piv, info = _getrf(D, overwrite_a=1)
-        _check_pivots(np.diagonal(lu), what, rcond)
-        return Factorization("dense-lu", _threaded(lambda b: _getrs(lu, piv, b)[0]), False)
-    if method == "banded":
-        kd = lay.kd
-        ab = lay.zeros("banded", (kd + 1, n), reuse)
-        ab.ravel(order="K")[lay.band_pos] = data
-        c, info = _pbtrf(ab, lower=1, overwrite_ab=1)  # lower: 1.0 vs 1.5 ms (upper)
-        if info == 0:
-            _check_pivots(c[0] ** 2, what, rcond)
-            perm, ip = lay.perm, lay.iperm
-            if lay.natural:
-                return Factorization("banded-cholesky",
-                                     _threaded(lambda b: _pbtrs(c, b, lower=1)[0]), True)
-            return Factorization("banded-cholesky",
-                                 _threaded(lambda b: _pbtrs(c, b[perm], lower=1)[0][ip]), True)
-        if n**3 / 3.0 <= DENSE_MAX_FLOPS:  # small: dense LU beats SuperLU's set-up
-            return _factorize(lay, asm, data, what, rcond, "dense-lu", reuse)
-        fac = factorize(asm.csc(data), what, rcond)
-        fac.positive_definite = False
-        return fac
-    if method == "superlu":
-        return factorize(asm.csc(data), what, rcond)
-    raise ValueError(f"method = {method!r} must be 'auto', 'dense', 'banded' or 'superlu'")
-
-
-def _threaded(fn: Callable[[Array], Array]) -> Callable[[Array], Array]:
-    def run(b: Array) -> Array:
-        with held_blas(BLAS_THREADS):
-            return fn(b)
-    return run
-
-
-_potrf, _potrs, _getrf, _getrs, _pbtrf, _pbtrs = get_lapack_funcs(
-    ("potrf", "potrs", "getrf", "getrs", "pbtrf", "pbtrs"), dtype=np.float64)
 
 
 def solve_linear(model: BarHingeModel, free: NDArray[np.bool_], F: Array,
@@ -301,7 +78,7 @@ def newton(model: BarHingeModel, free: NDArray[np.bool_], f_ext: Array,
     x = (model.X0 if x0 is None else x0).copy()
     f_ext = np.asarray(f_ext, dtype=float).ravel()
     scale = max(np.linalg.norm(f_ext[free]), 1e-300)
-    with held_blas(BLAS_THREADS):
+    with blas_threads(BLAS_THREADS):
         for it in range(1, max_iter + 1):
             f, data, asm = model.force_and_tangent_data(x, free)
             R = (f_ext - f)[free]
@@ -407,188 +184,259 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         raise ValueError(f"corrector = {corrector!r} must be 'newton' or 'modified'")
     if not 0.0 < refresh_rate < 1.0:
         raise ValueError(f"refresh_rate = {refresh_rate} must be in (0, 1)")
-    with held_blas(BLAS_THREADS):
-        return _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop,
-                      record, on_failure, x0, method, target_iter, max_growth,
-                      corrector == "modified", refresh_rate)
+    with blas_threads(BLAS_THREADS):
+        return _MGDCM(model, free, load, lam0=lam0, tol=tol, max_iter=max_iter,
+                      max_cuts=max_cuts, record=record, x0=x0, method=method,
+                      target_iter=target_iter, max_growth=max_growth,
+                      modified=corrector == "modified", refresh_rate=refresh_rate
+                      ).run(n_steps, stop, on_failure)
 
 
-def _mgdcm(model, free, load, n_steps, lam0, tol, max_iter, max_cuts, stop, record,
-           on_failure, x0, method, target_iter, max_growth, modified, refresh_rate
-           ) -> PathResult:
-    t_start = time.perf_counter()
-    x = (model.X0 if x0 is None else x0).copy()
-    lam = 0.0
-    lams, xs, its, ress = [0.0], [x.copy()], [0], [0.0]
-    recs: dict[str, list[float]] = {}
-    if record is not None:
-        for k, v in record(x).items():
-            recs[k] = [v]
-    st = dict(assemblies=0, tangents=0, cholesky=0, forces=0, refreshes=0, rejected=0,
-              t_assembly_s=0.0, t_factor_s=0.0, t_solve_s=0.0, t_force_s=0.0, cuts=0,
-              method="", corrector="modified" if modified else "newton")
+class _MGDCM:
+    """One MGDCM run of :func:`mgdcm`: the path state and the steps of an increment.
 
-    def tangent(xk: Array):
+    State: the converged point (``x``, ``lam``), the path so far, the solver statistics
+    ``stats`` and, for the step control, the first predictor of the path ``uP11``, that
+    of the last increment ``uP_prev``, the load sign and the step scale.  An increment
+    is :meth:`predictor` (one factorisation, two solves), :meth:`load_step` (the GSP
+    step, halved per cut) and :meth:`corrector` (iterations orthogonal to the first
+    predictor); :meth:`accept` moves the state on.  The evaluations (:meth:`tangent`,
+    :meth:`force`, :meth:`factor`, :meth:`solve`) count and time themselves.
+    """
+
+    def __init__(self, model: BarHingeModel, free: NDArray[np.bool_],
+                 load: Callable[[Array, Array | None], Array], *, lam0: float, tol: float,
+                 max_iter: int, max_cuts: int,
+                 record: Callable[[Array], dict[str, float]] | None, x0: Array | None,
+                 method: str, target_iter: int | None, max_growth: float, modified: bool,
+                 refresh_rate: float) -> None:
+        self.t_start = time.perf_counter()
+        self.model, self.free, self.load = model, free, load
+        self.lam0, self.tol, self.max_iter, self.max_cuts = lam0, tol, max_iter, max_cuts
+        self.record, self.method = record, method
+        self.target_iter, self.max_growth = target_iter, max_growth
+        self.modified, self.refresh_rate = modified, refresh_rate
+        self.x = (model.X0 if x0 is None else x0).copy()
+        self.lam = 0.0
+        self.lams, self.xs, self.its, self.ress = [0.0], [self.x.copy()], [0], [0.0]
+        self.recs: dict[str, list[float]] = {}
+        if record is not None:
+            for k, v in record(self.x).items():
+                self.recs[k] = [v]
+        self.stats = dict(assemblies=0, tangents=0, cholesky=0, forces=0, refreshes=0,
+                          rejected=0, t_assembly_s=0.0, t_factor_s=0.0, t_solve_s=0.0,
+                          t_force_s=0.0, cuts=0, method="",
+                          corrector="modified" if modified else "newton")
+        # modified corrector: last measured costs [s] of a force evaluation, a chord step
+        # (force + solve) and a fresh Newton step (assembly + factorisation + solves)
+        self.cost = dict(force=0.0, chord=0.0, fresh=np.inf, assembly=0.0)
+        self.pred_chord_wait = 0  # increments left before the predictor's chord is tried again
+        self.last = None  # (f_int, tangent data, assembler) at the last converged state
+        self.uP11: Array | None = None  # predictor of the very first increment
+        self.uP_prev: Array | None = None  # first predictor of the last increment
+        self.sign = 1.0
+        self.dx_prev: Array | None = None
+        self.step_scale = 1.0
+
+    # ------------------------------------------------------------ evaluations
+    def tangent(self, xk: Array) -> tuple[Array, Array, SparseAssembler]:
+        """Internal force on the free DOFs [N] and the tangent data at ``xk``."""
         t0 = time.perf_counter()
-        f, data, asm = model.force_and_tangent_data(xk, free)
-        cost["assembly"] = time.perf_counter() - t0
-        st["t_assembly_s"] += cost["assembly"]
-        st["assemblies"] += 1
-        return f[free], data, asm
+        f, data, asm = self.model.force_and_tangent_data(xk, self.free)
+        self.cost["assembly"] = time.perf_counter() - t0
+        self.stats["t_assembly_s"] += self.cost["assembly"]
+        self.stats["assemblies"] += 1
+        return f[self.free], data, asm
 
-    def force(xk: Array) -> Array:
+    def force(self, xk: Array) -> Array:
+        """Internal force on the free DOFs [N] at ``xk`` (no tangent)."""
         t0 = time.perf_counter()
-        f = model.force(xk)[free]
-        cost["force"] = time.perf_counter() - t0
-        st["t_force_s"] += cost["force"]
-        st["forces"] += 1
+        f = self.model.force(xk)[self.free]
+        self.cost["force"] = time.perf_counter() - t0
+        self.stats["t_force_s"] += self.cost["force"]
+        self.stats["forces"] += 1
         return f
 
-    def factor(data, asm, slot: str) -> Factorization:
+    def factor(self, data: Array, asm: SparseAssembler, slot: str) -> Factorization:
+        """Factorise tangent data in the buffer ``slot`` ("predictor" or "corrector")."""
         t1 = time.perf_counter()
-        fac = factorize_data(asm, data, method=method, reuse_buffer=slot)
-        st["t_factor_s"] += time.perf_counter() - t1
-        st["tangents"] += 1
-        st["cholesky"] += bool(fac.positive_definite)
-        st["method"] = fac.method
+        fac = factorize_data(asm, data, method=self.method, reuse_buffer=slot)
+        self.stats["t_factor_s"] += time.perf_counter() - t1
+        self.stats["tangents"] += 1
+        self.stats["cholesky"] += bool(fac.positive_definite)
+        self.stats["method"] = fac.method
         return fac
 
-    def solve(fac: Factorization, *rhs: Array) -> Array:
+    def solve(self, fac: Factorization, *rhs: Array) -> Array:
+        """Solutions (n_free, len(rhs)) of the factorised tangent for the right-hand sides."""
         t2 = time.perf_counter()
         sol = fac.solve(np.column_stack(rhs))
-        st["t_solve_s"] += time.perf_counter() - t2
+        self.stats["t_solve_s"] += time.perf_counter() - t2
         return sol
 
-    # modified corrector: last measured costs [s] of a force evaluation, a chord step
-    # (force + solve) and a fresh Newton step (assembly + factorisation + solves)
-    cost = dict(force=0.0, chord=0.0, fresh=np.inf, assembly=0.0)
-    pred_chord_wait = 0  # increments left before the predictor's chord is tried again
-    last = None  # (f_int, tangent data, assembler) at the last converged state
-    uP11 = None  # predictor of the very first increment
-    uP_prev = None
-    sign = 1.0
-    dx_prev = None
-    message, converged = f"completed {n_steps} increments", True
-    step_scale = 1.0
-    res = np.inf
-    it = 1
-    k = 0
-    while k < n_steps:
-        k += 1
-        P_full = np.asarray(load(x, dx_prev), dtype=float).ravel()
-        P = P_full[free]
-        ok = False
-        if last is None:
-            f_last, data0, asm = tangent(x)
-        else:  # the converged state's tangent: the next predictor's (K does not depend on P)
-            f_last, data0, asm = last
+    # ------------------------------------------------------------ one increment
+    def predictor(self, P: Array) -> tuple[Factorization, Array, Array]:
+        """Factorisation and solutions (u_P, u_R) at the converged state: K u_P = P,
+        K u_R = lam P - f_int (the converged state's tangent; K does not depend on P)."""
+        if self.last is None:
+            f_last, data0, asm = self.tangent(self.x)
+        else:
+            f_last, data0, asm = self.last
         t_f = time.perf_counter()
-        fac0 = factor(data0, asm, "predictor")
-        sol = solve(fac0, P, lam * P - f_last)  # serves every step halving
-        if not np.isfinite(cost["fresh"]):  # until a corrector's fresh step is measured
-            cost["fresh"] = time.perf_counter() - t_f + cost["assembly"]
-        pred_chord_wait = max(pred_chord_wait - 1, 0)
-        uP0, uR0 = sol[:, 0], sol[:, 1]
-        for cut in range(max_cuts + 1):
-            lam_k = lam
-            uP, uR = uP0, uR0
-            if uP11 is None:
-                gsp = 1.0
+        fac0 = self.factor(data0, asm, "predictor")
+        sol = self.solve(fac0, P, self.lam * P - f_last)  # serves every step halving
+        if not np.isfinite(self.cost["fresh"]):  # until a corrector's fresh step is measured
+            self.cost["fresh"] = time.perf_counter() - t_f + self.cost["assembly"]
+        self.pred_chord_wait = max(self.pred_chord_wait - 1, 0)
+        return fac0, sol[:, 0], sol[:, 1]
+
+    def load_step(self, uP: Array, cut: int) -> float:
+        """The load increment dlam of the first iteration (Yang & Shieh's GSP step).
+
+        dlam = +- lam0 sqrt(|GSP|) / 2^cut, GSP = (u_P^1 . u_P^1) / (u_P^{k-1} . u_P^k);
+        the sign flips where GSP < 0 (past a limit point).
+        """
+        if self.uP11 is None:
+            gsp = 1.0
+        else:
+            gsp = float(self.uP11 @ self.uP11) / float(self.uP_prev @ uP)
+            if gsp < 0 and cut == 0:
+                self.sign = -self.sign
+        return self.sign * self.lam0 * self.step_scale * np.sqrt(abs(gsp)) / 2.0**cut
+
+    def _chords_too_slow(self, rho: float, res: float, it: int) -> bool:
+        """A chord step that contracted the residual by ``rho`` is followed by a fresh
+        tangent: past the contraction ``refresh_rate`` or ``max_iter // 2`` iterations, or
+        where log(tol / res) / log(rho) more chords cost more than one fresh step."""
+        return bool(rho > self.refresh_rate or it > self.max_iter // 2
+                    or np.log(self.tol / res) / np.log(rho) * self.cost["chord"]
+                    > self.cost["fresh"])
+
+    def corrector(self, P: Array, fac0: Factorization, uP0: Array, uR0: Array, dlam: float
+                  ) -> tuple[bool, Array, float, Array, float, int]:
+        """Iterate from the predicted point to equilibrium.
+
+        Iteration j > 1: dlam = -(u_P^{k,1} . u_R) / (u_P^{k,1} . u_P), du = dlam u_P + u_R.
+        Returns (converged, x, lam, u_P^{k,1}, relative residual, last iteration index).
+        """
+        model, free = self.model, self.free
+        uP, uR = uP0, uR0
+        uP1 = uP.copy()
+        lam_k = self.lam
+        lam_k += dlam
+        dx = np.zeros(model.n_dof)
+        dx[free] = dlam * uP + uR
+        xk = self.x + dx.reshape(-1, 3)
+        res = np.inf
+        fac = fac0  # modified corrector: the factorisation in use (u_P is its)
+        chord_from = None  # (xk, lam_k, R, res) before the last chord step
+        it = 1
+        for it in range(2, self.max_iter + 2):
+            if self.modified:
+                f_k = self.force(xk)
+                data = None
             else:
-                gsp = float(uP11 @ uP11) / float(uP_prev @ uP)
-                if gsp < 0 and cut == 0:
-                    sign = -sign
-            dlam = sign * lam0 * step_scale * np.sqrt(abs(gsp)) / 2.0**cut
-            uP1 = uP.copy()
-            lam_k += dlam
-            dx = np.zeros(model.n_dof)
-            dx[free] = dlam * uP + uR
-            xk = x + dx.reshape(-1, 3)
-            res = np.inf
-            fac = fac0  # modified corrector: the factorisation in use (u_P is its)
-            chord_from = None  # (xk, lam_k, R, res) before the last chord step
-            for it in range(2, max_iter + 2):
-                if modified:
-                    f_k = force(xk)
-                    data = None
-                else:
-                    f_k, data, asm = tangent(xk)
-                R = lam_k * P - f_k
-                res = np.linalg.norm(R) / max(abs(lam_k) * np.linalg.norm(P), 1e-300)
-                if res < tol and it > 2 or res < 1e-3 * tol:
-                    ok = True
-                    if data is None:
-                        f_k, data, asm = tangent(xk)
-                    last = (f_k, data, asm)
-                    break
-                fresh = not modified
-                if chord_from is not None:  # judge the last chord step
-                    rho = res / chord_from[3]
-                    if not rho < 1.0:  # no progress (or NaN): undo it, fresh tangent there
-                        xk, lam_k, R, res = chord_from
-                        st["rejected"] += 1
-                        fresh = True
-                        if it == 3:  # the predictor's chord: skip it for a while
-                            pred_chord_wait = 8
-                    elif (rho > refresh_rate or it > max_iter // 2
-                          or np.log(tol / res) / np.log(rho) * cost["chord"] > cost["fresh"]):
-                        fresh = True  # chords too slow for their cost: fresh tangent here
-                elif modified and it == 2 and pred_chord_wait > 0:
+                f_k, data, asm = self.tangent(xk)
+            R = lam_k * P - f_k
+            res = np.linalg.norm(R) / max(abs(lam_k) * np.linalg.norm(P), 1e-300)
+            if res < self.tol and it > 2 or res < 1e-3 * self.tol:
+                if data is None:
+                    f_k, data, asm = self.tangent(xk)
+                self.last = (f_k, data, asm)
+                return True, xk, lam_k, uP1, res, it
+            fresh = not self.modified
+            if chord_from is not None:  # judge the last chord step
+                rho = res / chord_from[3]
+                if not rho < 1.0:  # no progress (or NaN): undo it, fresh tangent there
+                    xk, lam_k, R, res = chord_from
+                    self.stats["rejected"] += 1
                     fresh = True
-                chord_from = None
-                try:
-                    if fresh:
-                        t_f = time.perf_counter()
-                        if data is None:
-                            _, data, asm = tangent(xk)
-                            st["refreshes"] += 1
-                        fac = factor(data, asm, "corrector")
-                        sol = solve(fac, P, R)
-                        uP, uR = sol[:, 0], sol[:, 1]
-                        cost["fresh"] = time.perf_counter() - t_f
-                    else:  # chord: the factorisation in use, only the residual is new
-                        chord_from = (xk, lam_k, R, res)
-                        t_c = time.perf_counter()
-                        uR = solve(fac, R)[:, 0]
-                        cost["chord"] = time.perf_counter() - t_c + cost["force"]
-                except ValueError:
-                    break
-                dl = -float(uP1 @ uR) / float(uP1 @ uP)
-                lam_k += dl
-                dx[:] = 0.0
-                dx[free] = dl * uP + uR
-                xk = xk + dx.reshape(-1, 3)
-                if not np.all(np.isfinite(xk)):
-                    break
-            if ok:
+                    if it == 3:  # the predictor's chord: skip it for a while
+                        self.pred_chord_wait = 8
+                elif self._chords_too_slow(rho, res, it):
+                    fresh = True  # chords too slow for their cost: fresh tangent here
+            elif self.modified and it == 2 and self.pred_chord_wait > 0:
+                fresh = True
+            chord_from = None
+            try:
+                if fresh:
+                    t_f = time.perf_counter()
+                    if data is None:
+                        _, data, asm = self.tangent(xk)
+                        self.stats["refreshes"] += 1
+                    fac = self.factor(data, asm, "corrector")
+                    sol = self.solve(fac, P, R)
+                    uP, uR = sol[:, 0], sol[:, 1]
+                    self.cost["fresh"] = time.perf_counter() - t_f
+                else:  # chord: the factorisation in use, only the residual is new
+                    chord_from = (xk, lam_k, R, res)
+                    t_c = time.perf_counter()
+                    uR = self.solve(fac, R)[:, 0]
+                    self.cost["chord"] = time.perf_counter() - t_c + self.cost["force"]
+            except ValueError:
                 break
-            st["cuts"] += 1
-        if not ok:
-            message = (f"increment {k} did not converge after {max_cuts} step halvings "
-                       f"(relative residual {res:.2e} > tol {tol:g})")
-            if on_failure == "raise":
-                raise ConvergenceError("MGDCM: " + message)
-            converged = False
-            break
-        if uP11 is None:
-            uP11 = uP1
-        uP_prev = uP1
-        dx_prev = xk - x
-        x, lam = xk, lam_k
-        lams.append(lam)
-        xs.append(x.copy())
-        its.append(it - 1)
-        ress.append(res)
-        if target_iter is not None:
+            dl = -float(uP1 @ uR) / float(uP1 @ uP)
+            lam_k += dl
+            dx[:] = 0.0
+            dx[free] = dl * uP + uR
+            xk = xk + dx.reshape(-1, 3)
+            if not np.all(np.isfinite(xk)):
+                break
+        return False, xk, lam_k, uP1, res, it
+
+    def accept(self, xk: Array, lam_k: float, uP1: Array, res: float, it: int,
+               cut: int) -> None:
+        """Move the state to the converged point of an increment and record it."""
+        if self.uP11 is None:
+            self.uP11 = uP1
+        self.uP_prev = uP1
+        self.dx_prev = xk - self.x
+        self.x, self.lam = xk, lam_k
+        self.lams.append(self.lam)
+        self.xs.append(self.x.copy())
+        self.its.append(it - 1)
+        self.ress.append(res)
+        if self.target_iter is not None:
             # keep the halved step for the next increment if this one needed cuts
-            step_scale *= min(max_growth, np.sqrt(target_iter / max(it - 1, 1))) / 2.0**cut
-        if record is not None:
-            for name, v in record(x).items():
-                recs.setdefault(name, []).append(v)
-        if stop is not None and stop(x, lam):
-            message = f"stopped by the stop condition after {k} increments"
-            break
-    return PathResult(lam=np.array(lams), x=np.array(xs), iterations=np.array(its),
-                      residuals=np.array(ress), wall_s=time.perf_counter() - t_start,
-                      converged=converged, message=message,
-                      records={k_: np.array(v) for k_, v in recs.items()}, stats=st)
+            self.step_scale *= (min(self.max_growth, np.sqrt(self.target_iter / max(it - 1, 1)))
+                                / 2.0**cut)
+        if self.record is not None:
+            for name, v in self.record(self.x).items():
+                self.recs.setdefault(name, []).append(v)
+
+    # ------------------------------------------------------------ the path
+    def run(self, n_steps: int, stop: Callable[[Array, float], bool] | None,
+            on_failure: str) -> PathResult:
+        """Trace ``n_steps`` increments (or until ``stop``); see :func:`mgdcm`."""
+        free = self.free
+        message, converged = f"completed {n_steps} increments", True
+        res = np.inf
+        k = 0
+        while k < n_steps:
+            k += 1
+            P = np.asarray(self.load(self.x, self.dx_prev), dtype=float).ravel()[free]
+            fac0, uP0, uR0 = self.predictor(P)
+            ok = False
+            for cut in range(self.max_cuts + 1):
+                dlam = self.load_step(uP0, cut)
+                ok, xk, lam_k, uP1, res, it = self.corrector(P, fac0, uP0, uR0, dlam)
+                if ok:
+                    break
+                self.stats["cuts"] += 1
+            if not ok:
+                message = (f"increment {k} did not converge after {self.max_cuts} step "
+                           f"halvings (relative residual {res:.2e} > tol {self.tol:g})")
+                if on_failure == "raise":
+                    raise ConvergenceError("MGDCM: " + message)
+                converged = False
+                break
+            self.accept(xk, lam_k, uP1, res, it, cut)
+            if stop is not None and stop(self.x, self.lam):
+                message = f"stopped by the stop condition after {k} increments"
+                break
+        return PathResult(lam=np.array(self.lams), x=np.array(self.xs),
+                          iterations=np.array(self.its), residuals=np.array(self.ress),
+                          wall_s=time.perf_counter() - self.t_start, converged=converged,
+                          message=message,
+                          records={k_: np.array(v) for k_, v in self.recs.items()},
+                          stats=self.stats)

@@ -37,10 +37,10 @@ from numpy.typing import NDArray
 from ..geometry import Link, MiuraCell, check_theta
 from ..stack import Stack
 from ..validation import check_range
+from .linalg import factorize
 from .materials import MYLAR, PAPERBOARD, Material
 from .mesh import StackMesh, mesh_stack
 from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK
-from .solvers import factorize
 
 __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS",
            "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup",

@@ -13,7 +13,7 @@ from origami_core.mechanics.folding import (
     folding_supports,
     rigid_velocity,
 )
-from origami_core.mechanics.solvers import factorize_data
+from origami_core.mechanics.linalg import factorize_data
 from origami_core.stack import Stack
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
