@@ -41,9 +41,10 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from origami_core import Link, MiuraCell
 from origami_core.mechanics import mesh_sheet, mgdcm
 from origami_core.mechanics.folding import fold_path, folding_setup, folding_supports
-from origami_core.mechanics.solvers import factorize_data, held_blas
+from origami_core.mechanics.linalg import factorize_data
 from origami_core.mechanics.stiffness import eta_sweep
 from origami_core.stack import Stack
+from origami_core.threads import blas_threads
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
 MERLIN = {10: 0.1, 20: 3.0}  # s per iteration, MERLIN2 under Octave (issue 3)
@@ -122,7 +123,7 @@ def sheet_fold(n_cells: int, n_steps: int, reps: int) -> None:
                  best(lambda: factorize_data(asm, data, method="banded", reuse_buffer=True))))
     rcm = reverse_cuthill_mckee(K, symmetric_mode=True)
     Kr = K[rcm][:, rcm].tocsc()
-    with held_blas(1):
+    with blas_threads(1):
         for spec, sym in (("MMD_AT_PLUS_A", True), ("COLAMD", False), ("COLAMD", True)):
             kw = dict(permc_spec=spec, diag_pivot_thresh=0.1 if sym else 1.0,
                       options=dict(SymmetricMode=True) if sym else {})
