@@ -33,9 +33,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .validation import ParameterError, check_range
+from .validation import ParameterError, check_range, check_run_name
 
-__all__ = ["CaseError", "Case", "param", "parse_params", "load_case", "case_keys", "check_range"]
+__all__ = ["CaseError", "Case", "param", "parse_params", "load_case", "case_keys", "check_range",
+           "check_run_name", "DEFAULT_FLOAT_LIMIT", "DEFAULT_COUNT_LIMIT"]
+
+#: Magnitude limit of a float parameter declared without ``hi`` (a safety net: every
+#: declared parameter has its own physical ``hi``; this only keeps 1e308 out of a new one).
+DEFAULT_FLOAT_LIMIT = 1e15
+#: Upper limit of a count declared without ``hi``.
+DEFAULT_COUNT_LIMIT = 1_000_000
+#: Largest case file read (a case file is a few hundred bytes).
+MAX_CASE_BYTES = 1_000_000
 
 
 # A case-file problem is a parameter problem: one class, so every check in the suite
@@ -54,15 +63,20 @@ def param(
     hi_open: bool = False,
     angle: bool = False,
     choices: tuple | None = None,
+    allow_inf: bool = False,
 ) -> Any:
     """A dataclass field with a unit, an allowed range and a docstring.
 
     ``angle=True`` marks a field stored in radians whose case key is
     ``<name>_deg`` in degrees; ``lo``/``hi`` of an angle are given in degrees.
     Sequences as defaults are stored as tuples (dataclasses forbid mutable defaults).
+    Case values are always finite (NaN and inf are rejected) unless ``allow_inf``
+    lets ``inf`` itself through (a documented limit such as "inf: merge").  A
+    field without ``hi`` is capped at :data:`DEFAULT_FLOAT_LIMIT` (floats) or
+    :data:`DEFAULT_COUNT_LIMIT` (counts).
     """
     meta = dict(doc=doc, unit=unit, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
-                angle=angle, choices=choices)
+                angle=angle, choices=choices, allow_inf=allow_inf)
     if isinstance(default, list):
         default = tuple(default)
     return dataclasses.field(default=default, metadata=meta)
@@ -126,11 +140,32 @@ def _coerce(key: str, value: Any, tp: Any) -> Any:
     return value
 
 
+def _check_bounds(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
+    """Every number of ``value`` is finite (or ``inf`` where allowed) and within the field's
+    range; a field without ``hi`` gets the default cap (see :func:`param`)."""
+    numeric = value if isinstance(value, tuple) else (value,)
+    nums = [v for v in numeric if isinstance(v, int | float) and not isinstance(v, bool)]
+    if not nums:
+        return
+    unit = "deg" if meta.get("angle") else meta.get("unit", "")
+    if meta.get("allow_inf"):
+        nums = [v for v in nums if v != math.inf]
+    lo, hi = meta.get("lo"), meta.get("hi")
+    hi_open = meta.get("hi_open", False)
+    if hi is None or not math.isfinite(hi):  # never let inf or 1e308 through
+        hi = DEFAULT_COUNT_LIMIT if all(isinstance(v, int) for v in nums) else DEFAULT_FLOAT_LIMIT
+        hi_open = False
+    if lo is None:
+        lo = -hi
+    check_range(name, [float(v) for v in nums], lo, hi, lo_open=meta.get("lo_open", False),
+                hi_open=hi_open, unit=unit)
+
+
 def parse_params(cls: type, mapping: dict[str, Any] | None, where: str = "params") -> Any:
     """Validate a mapping from a case file into an instance of the dataclass ``cls``.
 
-    Unknown keys, wrong types and out-of-range values raise :class:`CaseError`
-    naming the key.  ``_deg`` keys are converted to radians.
+    Unknown keys, wrong types, non-finite and out-of-range values raise
+    :class:`CaseError` naming the key.  ``_deg`` keys are converted to radians.
     """
     mapping = dict(mapping or {})
     keys = case_keys(cls)
@@ -146,13 +181,7 @@ def parse_params(cls: type, mapping: dict[str, Any] | None, where: str = "params
             raise CaseError(
                 f"[{where}] {key} = {value!r} is not one of {', '.join(map(repr, meta['choices']))}"
             )
-        numeric = value if isinstance(value, tuple) else (value,)
-        nums = [v for v in numeric if isinstance(v, int | float) and not isinstance(v, bool)]
-        if nums and (meta.get("lo") is not None or meta.get("hi") is not None):
-            unit = "deg" if meta.get("angle") else meta.get("unit", "")
-            check_range(f"[{where}] {key}", nums, meta.get("lo"), meta.get("hi"),
-                        lo_open=meta.get("lo_open", False), hi_open=meta.get("hi_open", False),
-                        unit=unit)
+        _check_bounds(f"[{where}] {key}", value, meta)
         if meta.get("angle"):
             value = (tuple(math.radians(v) for v in value) if isinstance(value, tuple)
                      else math.radians(value))
@@ -183,15 +212,38 @@ class Case:
 _CASE_KEYS = {"name", "pipeline", "description"}
 
 
+def _read_toml(path: Path) -> dict[str, Any]:
+    """Parse a case file; any read, decode or parse failure is one line naming the file."""
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise CaseError(f"case file '{path}' cannot be read: {exc.strerror or exc}") from exc
+    if len(raw) > MAX_CASE_BYTES:
+        raise CaseError(f"case file '{path}' is {len(raw)} bytes; a case file is at most "
+                        f"{MAX_CASE_BYTES} bytes")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise CaseError(f"case file '{path}' is not UTF-8 text (byte {exc.start})") from exc
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: not valid TOML: {str(exc).splitlines()[0]}") from exc
+    except RecursionError as exc:
+        raise CaseError(f"{path}: not valid TOML: arrays or tables nested too deeply") from exc
+
+
 def load_case(path: str | Path) -> Case:
-    """Read a TOML case file; raises :class:`CaseError` with one line on any problem."""
+    """Read a TOML case file; raises :class:`CaseError` with one line on any problem.
+
+    The run name (``[case] name``, or the file's stem) is checked to be one safe
+    path component (:func:`~origami_core.validation.check_run_name`) before
+    anything is computed.
+    """
     path = Path(path)
     if not path.is_file():
         raise CaseError(f"case file '{path}' does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseError(f"{path}: not valid TOML: {exc}") from exc
+    data = _read_toml(path)
     for table in data:
         if table not in {"case", "params", "sweep"}:
             raise _unknown_key(table, ["case", "params", "sweep"], path.name)
@@ -204,8 +256,14 @@ def load_case(path: str | Path) -> Case:
     for key in _CASE_KEYS:
         if key in head and not isinstance(head[key], str):
             raise CaseError(f"[case] {key} must be a string, got {head[key]!r}")
+    for table in ("params", "sweep"):
+        if not isinstance(data.get(table, {}), dict):
+            raise CaseError(f"{path}: [{table}] must be a table")
+    name = head.get("name", path.stem)
+    check_run_name(name, "[case] name" if "name" in head else
+                   f"[case] name (from the file name '{path.name}')")
     return Case(
-        name=head.get("name", path.stem),
+        name=name,
         pipeline=head["pipeline"],
         description=head.get("description", ""),
         params=dict(data.get("params", {})),

@@ -1,7 +1,8 @@
 """Command line: ``spaced-origami run|list|export|reproduce|bench``.
 
-Bad input (a case file error, an out-of-range value, an existing run
-directory) prints one line on stderr and exits with status 2.
+Bad input (a case file error, an out-of-range value, an existing or locked run
+directory, an output folder that cannot be written) prints one line on stderr
+and exits with status 2; a solver that does not converge, status 3.
 """
 
 from __future__ import annotations
@@ -11,29 +12,51 @@ import logging
 import sys
 from pathlib import Path
 
-from .cases import CaseError, load_case
-from .runner import RunExistsError, get_pipeline, pipelines, run_case
+from .cases import Case, CaseError, load_case
+from .runner import RunExistsError, get_pipeline, import_pipeline, pipelines, run_case
+from .validation import ConvergenceError
 
 __all__ = ["main"]
 
 log = logging.getLogger("spaced_origami")
+
+EXIT_CODES = """exit status:
+  0    success
+  2    bad input: case file, parameter, option, existing or locked run, unwritable --out
+  3    a solver did not converge (the message names the case and its parameters)
+  130  interrupted (Ctrl-C)"""
 
 
 def _cases_dir() -> Path:
     return Path.cwd() / "cases"
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
-    if case.sweep:
-        from .sweeps import run_sweep
+def _import_pipelines(args: argparse.Namespace) -> None:
+    for spec in getattr(args, "import_pipeline", None) or ():
+        import_pipeline(spec)
 
-        out = run_sweep(case, out=args.out, force=args.force, quick=args.quick,
-                        progress=not args.quiet, scheduler=args.scheduler, yes=args.yes,
-                        workers=args.workers)
-    else:
-        out = run_case(case, out=args.out, force=args.force, quick=args.quick,
-                       progress=not args.quiet)
+
+def _params_text(case: Case, limit: int = 300) -> str:
+    text = ", ".join(f"{k} = {v!r}" for k, v in case.params.items()) or "defaults"
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    _import_pipelines(args)
+    case = load_case(args.case)
+    try:
+        if case.sweep:
+            from .sweeps import run_sweep
+
+            out = run_sweep(case, out=args.out, force=args.force, quick=args.quick,
+                            progress=not args.quiet, scheduler=args.scheduler, yes=args.yes,
+                            workers=args.workers)
+        else:
+            out = run_case(case, out=args.out, force=args.force, quick=args.quick,
+                           progress=not args.quiet, yes=args.yes)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"case '{case.name}' ({case.pipeline}; {_params_text(case)}) "
+                               f"did not converge: {_one_line(exc)}") from exc
     print(out)
     return 0
 
@@ -60,12 +83,14 @@ def cmd_export(args: argparse.Namespace) -> int:
     from .cases import parse_params
     from .export import write_fold, write_vtk
 
+    _import_pipelines(args)
     case = load_case(args.case)
     pipe = get_pipeline(case.pipeline)
     if not hasattr(pipe, "stack"):
         raise CaseError(f"pipeline '{case.pipeline}' has no stack geometry to export")
     stack = pipe.stack(parse_params(pipe.Params, case.params))
-    out = Path(args.output or f"{case.name}.{args.format}")
+    # the default is the (safe, one-component) case name inside the working folder
+    out = Path(args.output) if args.output else Path.cwd() / f"{case.name}.{args.format}"
     if out.exists() and not args.force:
         raise RunExistsError(f"{out} exists; pass --force to overwrite it")
     theta = np.deg2rad(args.theta_deg)
@@ -95,26 +120,38 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="spaced-origami", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="spaced-origami", description=__doc__.splitlines()[0],
+                                 epilog=EXIT_CODES,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    imp = argparse.ArgumentParser(add_help=False)
+    imp.add_argument("--import-pipeline", action="append", default=[], metavar="MODULE:CLASS",
+                     help="import MODULE and use its pipeline class CLASS (this imports and "
+                          "RUNS that module's code; a case file itself can only name "
+                          "registered pipelines)")
     ap.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
     sub = ap.add_subparsers(dest="command", required=True)
 
-    r = sub.add_parser("run", help="run a case file (or its [sweep])")
+    r = sub.add_parser("run", help="run a case file (or its [sweep])", parents=[imp],
+                       epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     r.add_argument("case", help="path to a cases/*.toml file")
     r.add_argument("--out", default="runs", help="output folder (default: runs)")
     r.add_argument("--force", action="store_true", help="overwrite an existing run")
     r.add_argument("--quick", action="store_true", help="coarse settings (tests, smoke runs)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
-    r.add_argument("--scheduler", default=None, help="dask scheduler address tcp://host:port")
+    r.add_argument("--scheduler", default=None,
+                   help="dask scheduler address tcp://host:port (or tls://, with the "
+                        "dask security configured)")
     r.add_argument("--workers", type=int, default=None, help="local worker processes")
-    r.add_argument("--yes", action="store_true", help="run sweeps larger than the safety limit")
+    r.add_argument("--yes", action="store_true",
+                   help="run sweeps or meshes larger than the safety limits")
     r.set_defaults(func=cmd_run)
 
     ls = sub.add_parser("list", help="list pipelines and cases")
     ls.add_argument("--cases", default=None, help="folder of case files (default: ./cases)")
     ls.set_defaults(func=cmd_list)
 
-    ex = sub.add_parser("export", help="export the case's stack geometry (FOLD or VTK)")
+    ex = sub.add_parser("export", help="export the case's stack geometry (FOLD or VTK)",
+                        parents=[imp])
     ex.add_argument("case")
     ex.add_argument("--format", choices=("fold", "vtk"), default="fold")
     ex.add_argument("--theta-deg", type=float, default=30.0, help="fold angle of the state")
@@ -146,18 +183,33 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
     try:
         return args.func(args)
+    except ConvergenceError as exc:
+        print(f"spaced-origami: error: {_one_line(exc)}", file=sys.stderr)
+        return 3
     except (ValueError, FileExistsError) as exc:  # CaseError is a ValueError
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"spaced-origami: error: {msg}", file=sys.stderr)
+        print(f"spaced-origami: error: {_one_line(exc)}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("spaced-origami: interrupted", file=sys.stderr)
-        return 130
+    except MemoryError:
+        print("spaced-origami: error: out of memory (reduce the grid, mesh or sweep)",
+              file=sys.stderr)
+        return 2
     except BrokenPipeError:  # e.g. `spaced-origami list | head`
         import os
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as exc:  # disk full, read-only folder, permission denied, ...
+        where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+        print(f"spaced-origami: error: {exc.strerror or _one_line(exc)}{where}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("spaced-origami: interrupted", file=sys.stderr)
+        return 130
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text.strip() else type(exc).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover

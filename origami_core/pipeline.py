@@ -39,6 +39,7 @@ class RunContext:
     progress: bool = True
     out_dir: Path | None = None
     figures: bool = True  # False inside sweeps: a pipeline may skip building figures
+    yes: bool = False  # --yes: run past the size guards (e.g. the acoustic mesh estimate)
 
 
 @dataclass

@@ -17,12 +17,20 @@ and computes only what its outputs need.  :func:`run_case` writes
 
 from __future__ import annotations
 
+import contextlib
+import difflib
+import errno
+import fcntl
+import importlib
 import json
 import logging
 import os
+import re
+import secrets
 import shutil
 import tempfile
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import asdict
 from importlib.metadata import entry_points, version
 from pathlib import Path
@@ -42,6 +50,13 @@ __all__ = [
     "write_dataset",
     "write_json",
     "RunExistsError",
+    "RunLockedError",
+    "import_pipeline",
+    "imported_pipelines",
+    "prepare_out",
+    "run_lock",
+    "stage_dir",
+    "swap_in",
 ]
 
 log = logging.getLogger("spaced_origami")
@@ -52,35 +67,69 @@ class RunExistsError(FileExistsError):
     """The run directory exists and ``force`` was not given."""
 
 
+_IMPORT_SPEC = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*")
+_IMPORTED: dict[str, str] = {}  # pipeline name -> "module:Class" (--import-pipeline)
+
+
+def import_pipeline(spec: str) -> str:
+    """Import the pipeline class ``"package.module:Class"`` and make it available by name.
+
+    This *imports and runs* that module's code: the CLI reaches it only through the
+    explicit ``--import-pipeline`` option, never from a case file.  Returns the
+    pipeline's ``name`` (what ``[case] pipeline`` then names).
+    """
+    if not isinstance(spec, str) or not _IMPORT_SPEC.fullmatch(spec):
+        raise CaseError(f"--import-pipeline {spec!r} must be 'package.module:Class'")
+    mod, _, attr = spec.partition(":")
+    try:
+        cls = getattr(importlib.import_module(mod), attr)
+    except Exception as exc:  # ImportError, AttributeError or the module's own failure
+        raise CaseError(f"--import-pipeline {spec}: cannot import it: "
+                        f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+                        ) from exc
+    name = getattr(cls, "name", None)
+    if not isinstance(cls, type) or not all(hasattr(cls, a) for a in ("Params", "run")) \
+            or not isinstance(name, str):
+        raise CaseError(f"--import-pipeline {spec} is not a pipeline class "
+                        "(needs name, Params and run)")
+    _IMPORTED[name] = spec
+    return name
+
+
+def imported_pipelines() -> tuple[str, ...]:
+    """The ``module:Class`` specs imported so far (passed on to sweep workers)."""
+    return tuple(_IMPORTED.values())
+
+
 def pipelines() -> dict[str, Any]:
-    """All registered pipelines by name; a pipeline that fails to import maps to its error."""
+    """All registered pipelines by name; a pipeline that fails to import maps to its error.
+
+    Pipelines imported with :func:`import_pipeline` join (and override) the registered ones.
+    """
     found: dict[str, Any] = {}
     for ep in entry_points(group=GROUP):
         try:
             found[ep.name] = ep.load()
         except Exception as exc:  # report, never crash `list` because one package is broken
             found[ep.name] = exc
+    for name, spec in _IMPORTED.items():
+        mod, _, attr = spec.partition(":")
+        found[name] = getattr(importlib.import_module(mod), attr)
     return found
 
 
 def get_pipeline(name: str) -> Any:
-    """Instantiate the pipeline registered under ``name``.
+    """Instantiate the pipeline registered (or imported) under ``name``.
 
-    ``name`` may also be ``"package.module:Class"`` for a pipeline that is not
-    registered as an entry point (a user's own, or a test's).
+    A case file is data: it names a pipeline registered in the entry-point group
+    ``spaced_origami.pipelines``; nothing is imported because a case file says so.
     """
-    if ":" in name:
-        import importlib
-
-        mod, _, attr = name.partition(":")
-        try:
-            return getattr(importlib.import_module(mod), attr)()
-        except (ImportError, AttributeError) as exc:
-            raise CaseError(f"[case] pipeline = '{name}' cannot be imported: {exc}") from exc
+    if not isinstance(name, str) or ":" in name:
+        raise CaseError(f"[case] pipeline = {name!r} is not a registered pipeline name: a case "
+                        f"file names only pipelines of the entry-point group '{GROUP}'; "
+                        "an unregistered one is run with --import-pipeline module:Class")
     found = pipelines()
     if name not in found:
-        import difflib
-
         close = difflib.get_close_matches(name, found, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else f"; known: {', '.join(sorted(found))}"
         raise CaseError(f"[case] pipeline = '{name}' is not a registered pipeline{hint}")
@@ -104,17 +153,126 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-def _atomic(path: Path, write) -> None:
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _follow_umask(path: Path) -> None:
+    """Give a file made by mkstemp (0600) or a folder made by mkdtemp (0700) the mode
+    any other file the user writes gets: 0666 / 0777 less the umask."""
+    mode = 0o777 if path.is_dir() else 0o666
+    os.chmod(path, mode & ~_umask())
+
+
+def _atomic(path: Path, write: Callable[[Path], Any]) -> None:
     """Write through a temporary file in the same folder, then rename over ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
         write(Path(tmp))
+        _follow_umask(Path(tmp))
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+class RunLockedError(FileExistsError):
+    """Another process is running the same case into the same folder."""
+
+
+def prepare_out(out: str | Path) -> Path:
+    """Create the output folder ``out`` (one line naming it when it cannot be a folder)."""
+    out = Path(out)
+    if out.is_symlink() and not out.exists():
+        raise CaseError(f"--out {out} is a dangling symbolic link")
+    if out.exists() and not out.is_dir():
+        raise CaseError(f"--out {out} exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+@contextlib.contextmanager
+def run_lock(out: Path, name: str) -> Iterator[Path]:
+    """Hold an exclusive lock on the run ``<out>/<name>`` (the file ``<out>/.<name>.lock``).
+
+    The lock is an ``flock`` on that file, so it dies with its process: a stale lock
+    file of a killed run never blocks the next one.  A second run of the same case
+    raises :class:`RunLockedError` at once instead of silently replacing the first.
+    """
+    path = Path(out) / f".{name}.lock"
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            os.close(fd)
+            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                try:
+                    holder = path.read_text().strip()
+                except OSError:
+                    holder = "?"
+                raise RunLockedError(f"{Path(out) / name} is being written by another run "
+                                     f"(pid {holder or '?'}, lock {path}); wait for it to "
+                                     "finish") from exc
+            raise
+        try:  # the holder we waited on may have removed the file: lock the one that is there
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        _remove_leftovers(Path(out), name)
+        yield path
+    finally:
+        with contextlib.suppress(OSError):
+            path.unlink()
+        os.close(fd)
+
+
+def _remove_leftovers(out: Path, name: str) -> None:
+    """Remove the staging and swapped-out folders a killed run of ``name`` left in ``out``
+    (only ``.<name>~*``: '~' is in no run name, so no other case's folders match)."""
+    for left in out.glob(f".{name}~*"):
+        if left.name.endswith((".tmp", ".old")):
+            if left.is_dir() and not left.is_symlink():
+                shutil.rmtree(left, ignore_errors=True)
+            else:
+                left.unlink(missing_ok=True)
+
+
+def stage_dir(out: Path, name: str) -> Path:
+    """A fresh hidden folder ``<out>/.<name>~<random>.tmp`` next to the run (same file
+    system as the destination, so the final rename never crosses devices)."""
+    staging = Path(tempfile.mkdtemp(dir=out, prefix=f".{name}~", suffix=".tmp"))
+    _follow_umask(staging)
+    return staging
+
+
+def swap_in(staging: Path, run_dir: Path) -> None:
+    """Rename ``staging`` to ``run_dir``; an existing run is moved aside first and
+    removed only once the new one is in place (on failure it is put back)."""
+    if not (run_dir.exists() or run_dir.is_symlink()):
+        os.replace(staging, run_dir)
+        return
+    old = run_dir.with_name(f".{run_dir.name}~{secrets.token_hex(4)}.old")
+    os.replace(run_dir, old)
+    try:
+        os.replace(staging, run_dir)
+    except BaseException:
+        os.replace(old, run_dir)
+        raise
+    if old.is_symlink() or not old.is_dir():
+        old.unlink()
+    else:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
@@ -148,12 +306,15 @@ def run_case(
     quick: bool = False,
     progress: bool = True,
     params_override: dict[str, Any] | None = None,
+    yes: bool = False,
 ) -> Path:
     """Run one case and write its outputs; returns the run directory.
 
-    The outputs are computed in full before anything is written; the run
-    directory is assembled in a temporary sibling and swapped in, so an
-    interrupted run never leaves a half-written result behind.
+    The run holds the lock of ``<out>/<name>`` (:func:`run_lock`) from before the
+    compute to the end.  The outputs are computed in full before anything is
+    written; the run directory is assembled in a hidden sibling inside ``out``
+    (:func:`stage_dir`) and swapped in (:func:`swap_in`), so an interrupted or
+    failed run never leaves a half-written result and never loses the earlier one.
     """
     if not isinstance(case, Case):
         case = load_case(case)
@@ -161,16 +322,24 @@ def run_case(
     raw = dict(case.params)
     raw.update(params_override or {})
     params = parse_params(pipe.Params, raw)
-    run_dir = Path(out) / case.name
-    if run_dir.exists() and not force:
-        raise RunExistsError(f"{run_dir} exists; pass --force to overwrite it")
+    out = prepare_out(out)
+    run_dir = out / case.name
+    with run_lock(out, case.name):
+        if (run_dir.exists() or run_dir.is_symlink()) and not force:
+            raise RunExistsError(f"{run_dir} exists; pass --force to overwrite it")
+        _run_locked(case, pipe, params, run_dir, quick=quick, progress=progress, yes=yes)
+    return run_dir
+
+
+def _run_locked(case: Case, pipe: Any, params: Any, run_dir: Path, *, quick: bool,
+                progress: bool, yes: bool) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     t0 = time.perf_counter()
-    ctx = RunContext(quick=quick, progress=progress, out_dir=run_dir)
+    ctx = RunContext(quick=quick, progress=progress, out_dir=run_dir, yes=yes)
     result = pipe.run(params, ctx)
     wall = time.perf_counter() - t0
     ds = result.dataset
@@ -186,26 +355,22 @@ def run_case(
     summary = {"case": case.name, "pipeline": case.pipeline, "wall_time_s": wall,
                "quick": quick, **result.summary}
 
-    staging = Path(tempfile.mkdtemp(dir=run_dir.parent if run_dir.parent.exists() else None,
-                                    prefix=f".{case.name}."))
-    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    staging = stage_dir(run_dir.parent, case.name)
     try:
         write_dataset(staging / "result.nc", ds)
-        (staging / "figures").mkdir()
-        for name, fig in result.figures.items():
-            fig.savefig(staging / "figures" / f"{name}.png", dpi=120, bbox_inches="tight")
-            plt.close(fig)
+        write_figures(staging / "figures", result.figures, plt)
         write_json(staging / "summary.json", summary)
-        if run_dir.exists():
-            old = run_dir.with_name(f".{run_dir.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            os.replace(run_dir, old)
-            os.replace(staging, run_dir)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(staging, run_dir)
+        swap_in(staging, run_dir)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
     log.info("wrote %s in %.2f s", run_dir, wall)
-    return run_dir
+
+
+def write_figures(folder: Path, figures: dict[str, Any], plt: Any) -> None:
+    """Save each figure as ``<folder>/<name>.png`` (the folder follows the umask)."""
+    folder.mkdir()
+    _follow_umask(folder)
+    for name, fig in figures.items():
+        fig.savefig(folder / f"{name}.png", dpi=120, bbox_inches="tight")
+        plt.close(fig)

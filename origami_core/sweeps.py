@@ -7,26 +7,41 @@
     d = { start = 0.01, stop = 0.08, num = 8 }   # or a linspace
     # the grid is the Cartesian product of all keys
 
-Each key is a key of the pipeline's ``[params]`` (validated the same way).  A
-pipeline that can evaluate a whole grid at once provides
-``run_grid(params, grid, ctx) -> xarray.Dataset`` and is called once (the
-point-count limit then does not apply: there are no per-point runs).
+Each key is a key of the pipeline's ``[params]`` (validated the same way).  The
+grid is counted before any array is built: more than :data:`MAX_POINTS` points
+are refused, and more than :data:`MAX_POINTS_WITHOUT_YES` per-point runs need
+``yes``.  A pipeline that can evaluate a whole grid at once provides
+``run_grid(params, grid, ctx) -> xarray.Dataset`` and is called once.
 Otherwise every point is one run of the pipeline, executed in a local process
-pool (default) or on a dask.distributed cluster (``scheduler="tcp://..."``).
+pool (default; its workers die with the sweep) or on a dask.distributed cluster
+(``scheduler="tcp://..."``).
 
-Every finished point is written at once to ``<run>/points/<index>.json``
-(atomically), so an interrupted sweep keeps its work and a rerun computes only
-the missing points.  When all points are done they are assembled into one
-labelled dataset ``result.nc`` (dims = the swept keys, variables = the numeric
-headline values of each point) with ``summary.json`` and figures.
+A sweep holds the lock of its run folder.  Every finished point is written at
+once to ``<run>/points/<index>.json`` (atomically), so an interrupted sweep
+keeps its work and a rerun computes only the missing points.  A point file is
+trusted only if it validates (:func:`load_point`): its index, its parameters,
+numeric values and a finite wall time; otherwise it is recomputed and the log
+names the file.  ``force`` recomputes every point (in a staging folder: the old
+run stays until the new one is complete).  When all points are done they are
+assembled into one labelled dataset ``result.nc`` (dims = the swept keys,
+variables = the numeric headline values of each point) with ``summary.json``
+and figures; these are written into a staging folder next to the run and the
+whole run swapped in, so a sweep is finished (``summary.json`` present) only
+when every output is in place.
 """
 
 from __future__ import annotations
 
+import ctypes
 import itertools
 import json
 import logging
+import math
 import os
+import re
+import shutil
+import signal
+import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
@@ -35,18 +50,63 @@ from typing import Any
 import numpy as np
 
 from .cases import Case, CaseError, case_keys, parse_params
-from .runner import RunContext, get_pipeline, write_dataset, write_json
+from .runner import (
+    RunContext,
+    RunExistsError,
+    get_pipeline,
+    import_pipeline,
+    imported_pipelines,
+    prepare_out,
+    run_lock,
+    stage_dir,
+    swap_in,
+    write_dataset,
+    write_json,
+)
+from .validation import ConvergenceError
 
-__all__ = ["sweep_grid", "run_sweep", "MAX_POINTS_WITHOUT_YES"]
+__all__ = ["sweep_grid", "sweep_size", "run_sweep", "load_point", "MAX_POINTS_WITHOUT_YES",
+           "MAX_POINTS"]
 
 log = logging.getLogger("spaced_origami")
 MAX_POINTS_WITHOUT_YES = 2000
+#: No sweep, vectorised or not, with or without ``yes``, has more points than this.
+MAX_POINTS = 1_000_000
+_POINT_FORMAT = 1
+_OUTPUTS = ("result.nc", "summary.json")  # a sweep with both (and its figures) is finished
+_SCHEDULER = re.compile(r"(tcp|tls|inproc|ucx|ws|wss)://\S+|[\w.-]+:\d+")
 
 
-def sweep_grid(case: Case, pipe: Any) -> dict[str, list]:
-    """The swept values per key, validated against the pipeline's Params."""
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _axis_size(key: str, spec: Any) -> int:
+    """The number of values of one ``[sweep]`` key, checked without building them."""
+    if isinstance(spec, dict):
+        extra = set(spec) - {"start", "stop", "num"}
+        if extra or not {"start", "stop", "num"} <= set(spec):
+            raise CaseError(f"[sweep] {key} must be a list or {{start, stop, num}}")
+        for end in ("start", "stop"):
+            v = spec[end]
+            if not _is_number(v) or not math.isfinite(v):
+                raise CaseError(f"[sweep] {key}.{end} = {v!r} must be a finite number")
+        num = spec["num"]
+        if not isinstance(num, int) or isinstance(num, bool) or num < 1:
+            raise CaseError(f"[sweep] {key}.num = {num!r} must be an integer >= 1")
+        return num
+    if isinstance(spec, list):
+        if not spec:
+            raise CaseError(f"[sweep] {key} is empty: the sweep would run 0 points")
+        return len(spec)
+    raise CaseError(f"[sweep] {key} must be a list or {{start, stop, num}}, got {spec!r}")
+
+
+def sweep_size(case: Case, pipe: Any) -> int:
+    """Count the grid points of ``case.sweep`` (keys and shapes checked, no values built);
+    more than :data:`MAX_POINTS` is a :class:`CaseError`."""
     keys = case_keys(pipe.Params)
-    grid: dict[str, list] = {}
+    n = 1
     for key, spec in case.sweep.items():
         if key not in keys:
             import difflib
@@ -54,37 +114,45 @@ def sweep_grid(case: Case, pipe: Any) -> dict[str, list]:
             close = difflib.get_close_matches(key, keys, n=1, cutoff=0.6)
             hint = f"; did you mean '{close[0]}'?" if close else ""
             raise CaseError(f"unknown key '{key}' in [sweep]{hint}")
+        n *= _axis_size(key, spec)
+    if n > MAX_POINTS:
+        raise CaseError(f"the sweep would run {n} points; at most {MAX_POINTS} are allowed")
+    return n
+
+
+def sweep_grid(case: Case, pipe: Any) -> dict[str, list]:
+    """The swept values per key, counted first (:func:`sweep_size`), then validated
+    value by value against the pipeline's Params."""
+    sweep_size(case, pipe)
+    grid: dict[str, list] = {}
+    for key, spec in case.sweep.items():
         if isinstance(spec, dict):
-            extra = set(spec) - {"start", "stop", "num"}
-            if extra or not {"start", "stop", "num"} <= set(spec):
-                raise CaseError(f"[sweep] {key} must be a list or {{start, stop, num}}")
-            num = spec["num"]
-            if not isinstance(num, int) or num < 1:
-                raise CaseError(f"[sweep] {key}.num = {num!r} must be an integer >= 1")
-            values = np.linspace(spec["start"], spec["stop"], num).tolist()
-        elif isinstance(spec, list):
-            values = list(spec)
+            values = np.linspace(spec["start"], spec["stop"], spec["num"]).tolist()
         else:
-            raise CaseError(f"[sweep] {key} must be a list or {{start, stop, num}}, got {spec!r}")
-        if not values:
-            raise CaseError(f"[sweep] {key} is empty: the sweep would run 0 points")
+            values = list(spec)
         for v in values:  # validate each value through the Params rules
             parse_params(pipe.Params, {**case.params, key: v}, where="sweep")
         grid[key] = values
     return grid
 
 
-def _run_point(pipeline: str, params: dict[str, Any], quick: bool) -> dict[str, Any]:
+def _run_point(pipeline: str, params: dict[str, Any], quick: bool,
+               imports: tuple[str, ...] = ()) -> dict[str, Any]:
     """One sweep point: run the pipeline, keep its numeric headline values."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    for spec in imports:  # a worker process re-imports what --import-pipeline named
+        import_pipeline(spec)
     pipe = get_pipeline(pipeline)
     p = parse_params(pipe.Params, params)
     t0 = time.perf_counter()
-    res = pipe.run(p, RunContext(quick=quick, progress=False, figures=False))
+    try:
+        res = pipe.run(p, RunContext(quick=quick, progress=False, figures=False))
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"sweep point {params}: {exc}") from None
     for fig in res.figures.values():
         plt.close(fig)
     out = {k: v for k, v in res.summary.items()
@@ -93,7 +161,41 @@ def _run_point(pipeline: str, params: dict[str, Any], quick: bool) -> dict[str, 
     return out
 
 
+def _point_record(i: int, params: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
+    return {"format": _POINT_FORMAT, "point": i, "params": params, "values": values}
+
+
+def load_point(path: Path, i: int, params: dict[str, Any]) -> dict[str, Any] | None:
+    """The values of point ``i`` from ``path`` if the file validates, else None.
+
+    Valid: a JSON object of this format with index ``i``, exactly the point's
+    ``params``, and ``values`` mapping names to numbers (None where the pipeline
+    reported NaN) with a finite ``point_wall_time_s``.
+    """
+    try:
+        rec = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+        return None
+    if not isinstance(rec, dict) or rec.get("format") != _POINT_FORMAT or rec.get("point") != i:
+        return None
+    if rec.get("params") != json.loads(json.dumps(params)):
+        return None
+    values = rec.get("values")
+    if not isinstance(values, dict) or not values:
+        return None
+    if not all(v is None or isinstance(v, bool) or (_is_number(v) and math.isfinite(v))
+               or v in ("inf", "-inf") for v in values.values()):
+        return None
+    wall = values.get("point_wall_time_s")
+    if not _is_number(wall) or not math.isfinite(wall) or wall < 0:
+        return None
+    return values
+
+
 def _dask_client(address: str):
+    if not isinstance(address, str) or not _SCHEDULER.fullmatch(address):
+        raise CaseError(f"--scheduler {address!r} is not a scheduler address "
+                        "(tcp://host:port, tls://host:port, ...)")
     try:
         from distributed import Client
     except ImportError as exc:  # pragma: no cover - extra not installed
@@ -101,8 +203,15 @@ def _dask_client(address: str):
                         "pip install 'spaced-origami[distributed]'") from exc
     try:
         return Client(address, timeout="5s")
-    except (OSError, TimeoutError) as exc:
-        raise CaseError(f"cannot reach the dask scheduler at {address}: {exc}") from exc
+    except Exception as exc:  # OSError, TimeoutError, TypeError (tls without security), ...
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise CaseError(f"cannot reach the dask scheduler at {address}: {msg}") from exc
+
+
+def _is_vectorised(pipe: Any) -> bool:
+    if hasattr(type(pipe), "supports_grid"):
+        return bool(type(pipe).supports_grid())
+    return hasattr(pipe, "run_grid")
 
 
 def run_sweep(case: Case, out: str | Path = "runs", *, force: bool = False, quick: bool = False,
@@ -110,111 +219,206 @@ def run_sweep(case: Case, out: str | Path = "runs", *, force: bool = False, quic
               workers: int | None = None) -> Path:
     """Run the case's ``[sweep]`` grid; returns the run directory (see module doc)."""
     pipe = get_pipeline(case.pipeline)
-    grid = sweep_grid(case, pipe)
-    keys = list(grid)
-    shape = tuple(len(grid[k]) for k in keys)
-    n = int(np.prod(shape))
-    vectorised = hasattr(pipe, "run_grid") and scheduler is None
+    vectorised = _is_vectorised(pipe) and scheduler is None
+    n = sweep_size(case, pipe)
     if n > MAX_POINTS_WITHOUT_YES and not yes and not vectorised:
         raise CaseError(f"the sweep would run {n} points (> {MAX_POINTS_WITHOUT_YES}); "
                         "pass --yes to run it")
-    run_dir = Path(out) / case.name
-    points_dir = run_dir / "points"
-    manifest = {"pipeline": case.pipeline, "params": case.params, "grid": grid, "quick": quick}
-    if run_dir.exists():
+    if workers is not None and not 1 <= workers <= 1024:
+        raise CaseError(f"--workers {workers} is outside the allowed range [1, 1024]")
+    grid = sweep_grid(case, pipe)
+    out = prepare_out(out)
+    with run_lock(out, case.name):
+        return _sweep_locked(case, pipe, grid, out / case.name, force=force, quick=quick,
+                             progress=progress, scheduler=scheduler, workers=workers,
+                             vectorised=vectorised, yes=yes)
+
+
+def _sweep_locked(case: Case, pipe: Any, grid: dict[str, list], run_dir: Path, *,
+                  force: bool, quick: bool, progress: bool, scheduler: str | None,
+                  workers: int | None, vectorised: bool, yes: bool) -> Path:
+    keys = list(grid)
+    shape = tuple(len(grid[k]) for k in keys)
+    n = math.prod(shape)
+    manifest = json.loads(json.dumps(
+        {"pipeline": case.pipeline, "params": case.params, "grid": grid, "quick": quick}))
+    exists = run_dir.exists() or run_dir.is_symlink()
+    if exists and not force:
         old = run_dir / "sweep.json"
-        same = old.is_file() and json.loads(old.read_text()) == json.loads(json.dumps(manifest))
-        if force and not same:
-            import shutil
-
-            shutil.rmtree(run_dir)
-        elif not same:
-            raise FileExistsError(f"{run_dir} holds a different run; pass --force to replace it")
-        elif (run_dir / "result.nc").exists() and not force:
-            raise FileExistsError(f"{run_dir} is a finished sweep; pass --force to recompute "
-                                  "the dataset")
-    points_dir.mkdir(parents=True, exist_ok=True)
-    write_json(run_dir / "sweep.json", manifest)
-
-    combos = list(itertools.product(*(grid[k] for k in keys)))
-    todo = [i for i in range(n) if not (points_dir / f"{i}.json").exists()]
-    reused = n - len(todo)
-    log.info("sweep %s: %d points, %d already done", case.name, n, reused)
-
-    t0 = time.perf_counter()
-    if vectorised:
-        params = parse_params(pipe.Params, case.params)
-        ds = pipe.run_grid(params, grid, RunContext(quick=quick, progress=progress))
-        computed = n
-    else:
-        computed = _run_points(case, combos, todo, points_dir, keys, quick, progress,
-                               scheduler, workers)
-        ds = _assemble(points_dir, keys, grid, shape)
-    wall = time.perf_counter() - t0
-    ds.attrs.update(case=case.name, pipeline=case.pipeline, sweep_points=n,
-                    computed_points=computed, reused_points=reused, wall_time_s=wall)
-    write_dataset(run_dir / "result.nc", ds)
-    _sweep_figures(ds, keys, run_dir / "figures")
-    write_json(run_dir / "summary.json", {
-        "case": case.name, "pipeline": case.pipeline, "sweep_points": n,
-        "computed_points": computed, "reused_points": reused, "wall_time_s": wall,
-        "swept": keys})
+        try:
+            same = old.is_file() and json.loads(old.read_text()) == manifest
+        except (OSError, ValueError):
+            same = False
+        if not same:
+            raise RunExistsError(f"{run_dir} holds a different run; pass --force to replace it")
+        if all((run_dir / f).is_file() for f in _OUTPUTS):
+            raise RunExistsError(f"{run_dir} is a finished sweep; pass --force to recompute it")
+    # --force recomputes everything in a staging folder; the old run stays until the end
+    work = stage_dir(run_dir.parent, case.name) if exists and force else run_dir
+    points_dir = work / "points"
+    try:
+        points_dir.mkdir(parents=True, exist_ok=True)
+        write_json(work / "sweep.json", manifest)
+        t0 = time.perf_counter()
+        if vectorised:
+            params = parse_params(pipe.Params, case.params)
+            ds = pipe.run_grid(params, grid, RunContext(quick=quick, progress=progress, yes=yes))
+            computed, reused = n, 0
+        else:
+            combos = list(itertools.product(*(grid[k] for k in keys)))
+            point_params = [{**case.params, **dict(zip(keys, c, strict=True))} for c in combos]
+            rows, computed = _points(case, point_params, points_dir, quick, progress,
+                                     scheduler, workers)
+            reused = n - computed
+            ds = _assemble(rows, keys, grid, shape)
+        wall = time.perf_counter() - t0
+        ds.attrs.update(case=case.name, pipeline=case.pipeline, sweep_points=n,
+                        computed_points=computed, reused_points=reused, wall_time_s=wall)
+        summary = {"case": case.name, "pipeline": case.pipeline, "sweep_points": n,
+                   "computed_points": computed, "reused_points": reused,
+                   "wall_time_s": wall, "swept": keys}
+        _finish(work, run_dir, ds, keys, summary)
+    except BaseException:
+        if work != run_dir:
+            shutil.rmtree(work, ignore_errors=True)
+        raise
     return run_dir
 
 
-def _run_points(case, combos, todo, points_dir, keys, quick, progress, scheduler, workers
-                ) -> int:
+def _finish(work: Path, run_dir: Path, ds: Any, keys: list[str], summary: dict) -> None:
+    """Write result.nc, figures and summary.json into a staging copy of the run and swap
+    it in: the run shows ``summary.json`` only once every output is in place."""
+    final = stage_dir(run_dir.parent, run_dir.name)
+    try:
+        for item in work.iterdir():  # the points and the manifest, hard-linked (same folder)
+            if item.is_dir():
+                shutil.copytree(item, final / item.name, copy_function=_link_or_copy)
+            else:
+                _link_or_copy(item, final / item.name)
+        write_dataset(final / "result.nc", ds)
+        _sweep_figures(ds, keys, final / "figures")
+        write_json(final / "summary.json", summary)
+        swap_in(final, run_dir)
+    except BaseException:
+        shutil.rmtree(final, ignore_errors=True)
+        raise
+    if work != run_dir:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _link_or_copy(src: str | Path, dst: str | Path) -> None:
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copy2(src, dst)
+
+
+def _die_with_parent(parent: int) -> None:
+    """Pool worker initializer: the worker is killed when the sweep process dies (even by
+    SIGKILL): PR_SET_PDEATHSIG on Linux, and a check that the parent is still there."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):  # pragma: no cover - no libc prctl
+            pass
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+
+
+def _points(case: Case, point_params: list[dict[str, Any]], points_dir: Path, quick: bool,
+            progress: bool, scheduler: str | None, workers: int | None
+            ) -> tuple[list[dict[str, Any]], int]:
+    """Load the valid point files, compute the rest; returns (values per point, computed)."""
+    n = len(point_params)
+    rows: list[dict[str, Any] | None] = []
+    for i, params in enumerate(point_params):
+        path = points_dir / f"{i}.json"
+        row = load_point(path, i, params) if path.exists() else None
+        if row is None and path.exists():
+            log.warning("sweep %s: point file %s is invalid or stale; recomputing it",
+                        case.name, path)
+        rows.append(row)
+    # a point lacking a value that the other points have is damaged too
+    names = [set(r) for r in rows if r is not None]
+    if names:
+        common = max(names, key=lambda s: (names.count(s), len(s)))
+        for i, r in enumerate(rows):
+            if r is not None and not common <= set(r):
+                log.warning("sweep %s: point file %s lacks %s; recomputing it", case.name,
+                            points_dir / f"{i}.json", ", ".join(sorted(common - set(r))))
+                rows[i] = None
+    todo = [i for i in range(n) if rows[i] is None]
+    log.info("sweep %s: %d points, %d already done", case.name, n, n - len(todo))
+    for i, values in _compute(case, point_params, todo, quick, progress, scheduler, workers,
+                              n - len(todo)):
+        write_json(points_dir / f"{i}.json", _point_record(i, point_params[i], values))
+        rows[i] = json.loads(json.dumps(values))
+    return rows, len(todo)
+
+
+def _compute(case: Case, point_params: list[dict[str, Any]], todo: list[int], quick: bool,
+             progress: bool, scheduler: str | None, workers: int | None, initial: int):
+    """Yield (index, values) of the ``todo`` points as they finish."""
     from tqdm import tqdm
 
-    def params_of(i):
-        return {**case.params, **dict(zip(keys, combos[i], strict=True))}
-
-    bar = tqdm(total=len(combos), initial=len(combos) - len(todo), disable=not progress,
+    imports = imported_pipelines()
+    bar = tqdm(total=len(point_params), initial=initial, disable=not progress,
                desc=case.name, unit="pt")
-    done = 0
-    if scheduler is not None:
-        client = _dask_client(scheduler)
-        try:
-            futs = {client.submit(_run_point, case.pipeline, params_of(i), quick, pure=False): i
-                    for i in todo}
-            from distributed import as_completed
+    try:
+        if not todo:
+            return
+        if scheduler is not None:
+            client = _dask_client(scheduler)
+            try:
+                futs = {client.submit(_run_point, case.pipeline, point_params[i], quick,
+                                      imports, pure=False): i for i in todo}
+                from distributed import as_completed
 
-            for fut in as_completed(futs):
-                i = futs[fut]
-                write_json(points_dir / f"{i}.json", fut.result())
-                done += 1
-                bar.update()
-        finally:
-            client.close()
-    elif (workers or os.cpu_count() or 1) == 1 or len(todo) <= 1:
-        for i in todo:
-            write_json(points_dir / f"{i}.json", _run_point(case.pipeline, params_of(i), quick))
-            done += 1
-            bar.update()
-    else:
-        with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-            pending = {pool.submit(_run_point, case.pipeline, params_of(i), quick): i
-                       for i in todo}
-            while pending:
-                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    i = pending.pop(fut)
-                    write_json(points_dir / f"{i}.json", fut.result())
-                    done += 1
+                for fut in as_completed(futs):
+                    yield futs[fut], fut.result()
                     bar.update()
-    bar.close()
-    return done
+            finally:
+                client.close()
+        elif (workers or os.cpu_count() or 1) == 1 or len(todo) <= 1:
+            for i in todo:
+                yield i, _run_point(case.pipeline, point_params[i], quick, imports)
+                bar.update()
+        else:
+            with ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(todo)),
+                                     initializer=_die_with_parent,
+                                     initargs=(os.getpid(),)) as pool:
+                pending = {pool.submit(_run_point, case.pipeline, point_params[i], quick,
+                                       imports): i for i in todo}
+                try:
+                    while pending:
+                        finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                        for fut in finished:
+                            yield pending.pop(fut), fut.result()
+                            bar.update()
+                except BaseException:
+                    for fut in pending:
+                        fut.cancel()
+                    raise
+    finally:
+        bar.close()
 
 
-def _assemble(points_dir: Path, keys: list[str], grid: dict[str, list], shape: tuple):
+def _assemble(rows: list[dict[str, Any]], keys: list[str], grid: dict[str, list],
+              shape: tuple[int, ...]):
     import xarray as xr
 
-    rows = [json.loads((points_dir / f"{i}.json").read_text()) for i in range(int(np.prod(shape)))]
+    def number(v: Any) -> float:
+        if v is None:
+            return np.nan
+        if isinstance(v, str):
+            return math.inf if v == "inf" else -math.inf
+        return float(v)
+
     names = sorted({k for r in rows for k in r})
     data = {}
     for name in names:
-        vals = np.array([float(r.get(name, np.nan)) if r.get(name) is not None else np.nan
-                         for r in rows]).reshape(shape)
+        vals = np.array([number(r.get(name)) for r in rows]).reshape(shape)
         data[name] = (keys, vals, {"long_name": name})
     coords = {k: (k, np.asarray(grid[k]), {"units": "deg" if k.endswith("_deg") else ""})
               for k in keys}
@@ -222,6 +426,8 @@ def _assemble(points_dir: Path, keys: list[str], grid: dict[str, list], shape: t
 
 
 def _sweep_figures(ds, keys: list[str], folder: Path) -> None:
+    """One panel per headline value over the swept keys that have more than one value
+    (a line over one, a map over two; further keys at their first value)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -231,16 +437,20 @@ def _sweep_figures(ds, keys: list[str], folder: Path) -> None:
     names = [v for v in ds.data_vars if v != "point_wall_time_s" and ds[v].dtype.kind == "f"][:6]
     if not names:
         return
+    varying = [k for k in keys if ds.sizes.get(k, 1) > 1]
+    fixed = [k for k in keys if k not in varying[:2]]
     fig, axes = plt.subplots(1, len(names), figsize=(3.6 * len(names), 3.2), squeeze=False)
     for ax, name in zip(axes[0], names, strict=False):
-        da = ds[name]
-        if da.ndim == 1:
-            ax.plot(da[keys[0]], da, "o-")
-            ax.set_xlabel(keys[0])
+        da = ds[name].isel({k: 0 for k in fixed if k in ds[name].dims})
+        if len(varying) >= 2:
+            da.plot(ax=ax, x=varying[0], y=varying[1], add_colorbar=True)
+        elif len(varying) == 1:
+            ax.plot(da[varying[0]], da, "o-")
+            ax.set_xlabel(varying[0])
         else:
-            fixed = {k: 0 for k in keys[2:]}
-            da.isel(fixed).plot(ax=ax, x=keys[0], add_colorbar=True)
-        at = ", ".join(f"{k} = {float(ds[k][0]):g}" for k in keys[2:] if da.ndim > 1)
+            ax.plot([0], [float(da)], "o")
+            ax.set_xticks([])
+        at = ", ".join(f"{k} = {float(ds[k][0]):g}" for k in fixed)
         ax.set_title(f"{name}" + (f" ({at})" if at else ""), fontsize=9)
     fig.tight_layout()
     fig.savefig(folder / "sweep.png", dpi=110)

@@ -9,13 +9,18 @@ imports nothing of the suite.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["ParameterError", "ConvergenceError", "check_range", "check_count",
-           "check_positive", "check_finite"]
+           "check_positive", "check_finite", "check_run_name", "RUN_NAME_MAX"]
+
+#: Longest run name (one path component; file systems allow 255 bytes).
+RUN_NAME_MAX = 100
+_RUN_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 
 class ParameterError(ValueError):
@@ -113,3 +118,24 @@ def check_count(name: str, value: ArrayLike, lo: int, hi: int | None = None,
         shown = f[out_of].flat[0] if f.ndim else float(f)
         raise ParameterError(f"{name} = {shown:g} is outside the allowed range: {allowed}")
     return f.astype(np.int64)
+
+
+def check_run_name(name: Any, what: str = "[case] name") -> str:
+    """Return ``name`` if it is one safe path component, else raise :class:`ParameterError`.
+
+    A run name is what ``<out>/<name>`` is built from: letters, digits, ``_``, ``-``
+    and ``.``, starting with a letter, digit or ``_`` (so never ``.``, ``..``, a hidden
+    name or an option), at most :data:`RUN_NAME_MAX` characters.
+
+    >>> check_run_name("basic_assembly")
+    'basic_assembly'
+    >>> check_run_name("x/../../victim")
+    Traceback (most recent call last):
+    ...
+    origami_core.validation.ParameterError: [case] name = 'x/../../victim' is not a safe ...
+    """
+    allowed = (f"allowed: 1 to {RUN_NAME_MAX} letters, digits, '_', '-', '.', starting with "
+               "a letter, digit or '_'")
+    if not isinstance(name, str) or len(name) > RUN_NAME_MAX or not _RUN_NAME.fullmatch(name):
+        raise ParameterError(f"{what} = {name!r} is not a safe run name: {allowed}")
+    return name

@@ -12,11 +12,13 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from origami_core import runner
 from origami_core.cases import CaseError, load_case
 from origami_core.sweeps import run_sweep
 
 ROOT = Path(__file__).resolve().parents[2]
-PIPE = "tests.core.sweep_dummy:Slow"
+SPEC = "tests.core.sweep_dummy:Slow"
+PIPE = "slow"
 
 
 def _case(tmp_path, sweep, delay=0.0, name="sw"):
@@ -28,7 +30,10 @@ def _case(tmp_path, sweep, delay=0.0, name="sw"):
 
 @pytest.fixture(autouse=True)
 def _importable(monkeypatch):
+    """The test pipeline is imported explicitly, as --import-pipeline does."""
     monkeypatch.syspath_prepend(str(ROOT))
+    monkeypatch.setattr(runner, "_IMPORTED", {})
+    assert runner.import_pipeline(SPEC) == PIPE
 
 
 def test_grid_dataset_and_resume(tmp_path):
@@ -58,7 +63,8 @@ def test_killed_sweep_keeps_finished_points(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(
         [sys.executable, "-m", "origami_core.cli", "run", str(case.path), "--out",
-         str(tmp_path / "runs"), "--workers", "1", "--quiet"], cwd=ROOT, env=env)
+         str(tmp_path / "runs"), "--workers", "1", "--quiet", "--import-pipeline", SPEC],
+        cwd=ROOT, env=env)
     points = tmp_path / "runs" / "sw" / "points"
     deadline = time.time() + 60
     while time.time() < deadline and len(list(points.glob("*.json"))) < 3:
@@ -124,3 +130,165 @@ def test_kinematics_sweep_is_one_vectorised_grid(tmp_path):
         path.write_text('[case]\nname = "k2"\npipeline = "kinematics"\n[sweep]\n'
                         'n_theta = [10, 20]\n')
         run_sweep(load_case(path), out=tmp_path / "runs", progress=False)
+
+
+# ---- issue 10: sweeps that never lose data -------------------------------------------
+
+@pytest.mark.parametrize("content", ["{}", "[]", "null", '{"format": 1, "point": 2', "",
+                                     "missing-key", "nan-time", "stale-params"])
+def test_corrupted_point_is_recomputed_and_named(tmp_path, caplog, content):
+    case = _case(tmp_path, "x = [1, 2, 3, 4]")
+    run = run_sweep(case, out=tmp_path / "runs", workers=1, progress=False)
+    point = run / "points" / "2.json"
+    rec = json.loads(point.read_text())
+    if content == "missing-key":
+        del rec["values"]["y"]
+        content = json.dumps(rec)
+    elif content == "nan-time":
+        content = json.dumps(rec).replace(
+            f'"point_wall_time_s": {rec["values"]["point_wall_time_s"]}',
+            '"point_wall_time_s": NaN')
+    elif content == "stale-params":
+        rec["params"]["x"] = 7.0
+        content = json.dumps(rec)
+    point.write_text(content)
+    (run / "summary.json").unlink()  # an unfinished sweep: the rerun resumes
+    with caplog.at_level("WARNING", logger="spaced_origami"):
+        run_sweep(case, out=tmp_path / "runs", workers=1, progress=False)
+    assert str(point) in caplog.text
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["computed_points"] == 1 and summary["reused_points"] == 3
+    np.testing.assert_allclose(xr.open_dataset(run / "result.nc")["y"], [1, 4, 9, 16])
+
+
+def test_force_recomputes_every_point_and_keeps_the_old_run_until_done(tmp_path, monkeypatch):
+    from origami_core import sweeps
+
+    case = _case(tmp_path, "x = [1, 2, 3]")
+    run = run_sweep(case, out=tmp_path / "runs", workers=1, progress=False)
+    (run / "points" / "0.json").write_text("{}")
+    before = (run / "result.nc").read_bytes()
+
+    def boom(*a, **k):
+        raise RuntimeError("plotting failed")
+
+    monkeypatch.setattr(sweeps, "_sweep_figures", boom)
+    with pytest.raises(RuntimeError, match="plotting failed"):
+        run_sweep(case, out=tmp_path / "runs", workers=1, progress=False, force=True)
+    assert (run / "result.nc").read_bytes() == before  # the old run is intact
+    assert sorted(p.name for p in (tmp_path / "runs").iterdir()) == ["sw"]  # no leftovers
+    monkeypatch.undo()
+    _importable_again(monkeypatch)
+    run_sweep(case, out=tmp_path / "runs", workers=1, progress=False, force=True)
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["computed_points"] == 3 and summary["reused_points"] == 0
+
+
+def _importable_again(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT))
+    monkeypatch.setattr(runner, "_IMPORTED", {})
+    runner.import_pipeline(SPEC)
+
+
+def test_crash_while_plotting_leaves_an_unfinished_sweep(tmp_path, monkeypatch):
+    from origami_core import sweeps
+
+    case = _case(tmp_path, "x = [1, 2]")
+    real = sweeps._sweep_figures
+    monkeypatch.setattr(sweeps, "_sweep_figures",
+                        lambda *a: (_ for _ in ()).throw(RuntimeError("plot")))
+    with pytest.raises(RuntimeError):
+        run_sweep(case, out=tmp_path / "runs", workers=1, progress=False)
+    run = tmp_path / "runs" / "sw"
+    assert not (run / "result.nc").exists() and not (run / "summary.json").exists()
+    assert len(list((run / "points").glob("*.json"))) == 2  # the points are kept
+    monkeypatch.setattr(sweeps, "_sweep_figures", real)
+    run_sweep(case, out=tmp_path / "runs", workers=1, progress=False)  # not "finished"
+    assert json.loads((run / "summary.json").read_text())["reused_points"] == 2
+    assert (run / "figures" / "sweep.png").is_file()
+
+
+def test_one_value_keys_plot(tmp_path):
+    case = _case(tmp_path, "x = [3.0]\ndelay = [0.0]")
+    run = run_sweep(case, out=tmp_path / "runs", workers=1, progress=False)
+    assert (run / "figures" / "sweep.png").is_file()
+    path = tmp_path / "k.toml"
+    path.write_text('[case]\nname = "k"\npipeline = "kinematics"\n[params]\n'
+                    '[sweep]\ngamma_deg = [60.0]\neta_deg = [30.0, 60.0]\nd = [0.02]\n')
+    run = run_sweep(load_case(path), out=tmp_path / "runs", progress=False)
+    assert (run / "figures" / "sweep.png").is_file() and (run / "summary.json").is_file()
+
+
+def test_grid_is_counted_before_any_array(tmp_path):
+    t0 = time.perf_counter()
+    with pytest.raises(CaseError, match="1000000000 points; at most"):
+        run_sweep(_case(tmp_path, "x = { start = 0, stop = 1, num = 1000000000 }"),
+                  out=tmp_path / "r")
+    assert time.perf_counter() - t0 < 2
+    with pytest.raises(CaseError, match=r"x.start = 'abc' must be a finite number"):
+        run_sweep(_case(tmp_path, "x = { start = 'abc', stop = 1, num = 3 }"), out=tmp_path / "r")
+    with pytest.raises(CaseError, match=r"x.num = True"):
+        run_sweep(_case(tmp_path, "x = { start = 0, stop = 1, num = true }"), out=tmp_path / "r")
+    with pytest.raises(CaseError, match=r"\[sweep\] x must be a number"):
+        run_sweep(_case(tmp_path, "x = [[1, 2]]"), out=tmp_path / "r")
+
+
+def test_scheduler_addresses_fail_in_one_line(tmp_path):
+    pytest.importorskip("distributed")
+    case = _case(tmp_path, "x = [1, 2]")
+    for address in ("tls://127.0.0.1:9", "nonsense address"):
+        with pytest.raises(CaseError, match="scheduler"):
+            run_sweep(case, out=tmp_path / "runs", scheduler=address, progress=False)
+
+
+def test_convergence_error_exit_3_names_case_and_point(tmp_path, capsys):
+    from origami_core.cli import main
+
+    case = _case(tmp_path, "x = [1, 2, 3]\ndiverge_above = [2.5]")
+    code = main(["run", str(case.path), "--out", str(tmp_path / "runs"), "--workers", "1",
+                 "--quiet", "--import-pipeline", SPEC])
+    err = capsys.readouterr().err
+    assert code == 3 and err.count("\n") == 1, err
+    assert "case 'sw'" in err and "did not converge" in err and "'x': 3" in err
+
+
+def test_pool_workers_die_with_a_killed_sweep(tmp_path):
+    """kill -9 of the sweep process: no pool worker survives it."""
+    case = _case(tmp_path, "x = " + str(list(range(40))), delay=0.5)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "origami_core.cli", "run", str(case.path), "--out",
+         str(tmp_path / "runs"), "--workers", "2", "--quiet", "--import-pipeline", SPEC],
+        cwd=ROOT, env=env)
+    points = tmp_path / "runs" / "sw" / "points"
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(points.glob("*.json"))) < 2:
+        time.sleep(0.05)
+    children = _children(proc.pid)
+    assert children, "the sweep started no pool workers"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    deadline = time.time() + 5
+    while time.time() < deadline and any(_alive(c) for c in children):
+        time.sleep(0.05)
+    assert not [c for c in children if _alive(c)]
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            text = status.read_text()
+        except OSError:
+            continue
+        if f"\nPPid:\t{pid}\n" in text:
+            out.append(int(status.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state != "Z"
