@@ -3,8 +3,8 @@
 Public names (stable; the physics packages and acceptance checks use them)::
 
     MiuraCell, Link, sway_angle, sway_branches, top_offset, contact_margin,
-    classify, classify_link, locking_angle, is_double_branch,
-    Stack, Sheet, LinkSite, packing_ratio, locked_stiffness
+    contact_margin_min, classify, classify_link, locking_angle, is_double_branch,
+    Stack, StackState, Sheet, LinkSite, CrossSection, packing_ratio, locked_stiffness
 """
 
 from .geometry import Link, MiuraCell, MiuraGeometry
@@ -14,26 +14,22 @@ from .kinematics import (
     classify,
     classify_link,
     contact_margin,
+    contact_margin_min,
     is_double_branch,
     locking_angle,
     sway_angle,
     sway_branches,
     top_offset,
 )
+from .packing import packing_ratio
+from .stack import CrossSection, LinkSite, Sheet, Stack, StackState
 
 __all__ = [
     "MiuraCell", "MiuraGeometry", "Link", "sway_angle", "sway_branches", "SwayBranches",
-    "top_offset", "contact_margin", "classify", "classify_link", "LinkClass",
-    "locking_angle", "is_double_branch",
+    "top_offset", "contact_margin", "contact_margin_min", "classify", "classify_link",
+    "LinkClass", "locking_angle", "is_double_branch",
+    "Stack", "StackState", "Sheet", "LinkSite", "CrossSection", "packing_ratio",
 ]
-
-try:  # the stack and packing modules land in the same issue
-    from .packing import packing_ratio  # noqa: F401
-    from .stack import CrossSection, LinkSite, Sheet, Stack, StackState  # noqa: F401
-
-    __all__ += ["Stack", "StackState", "Sheet", "LinkSite", "CrossSection", "packing_ratio"]
-except ImportError:  # pragma: no cover - transitional
-    pass
 
 
 def __getattr__(name: str):

@@ -27,9 +27,35 @@ from numpy.typing import ArrayLike, NDArray
 
 from .validation import check_range
 
-__all__ = ["MiuraCell", "MiuraGeometry", "Link", "check_theta", "panel_frame"]
+__all__ = ["MiuraCell", "MiuraGeometry", "Link", "check_theta", "panel_frame", "hinge_direction",
+           "triangle_wave", "SNAP"]
 
 Array = NDArray[np.float64]
+
+SNAP = 1e-12
+"""Angles [rad] this close to 0, pi/2 or pi are treated as exactly singular."""
+
+
+def triangle_wave(u: ArrayLike) -> Array:
+    """The Miura profile in units of its half period: 0 at even ``u``, 1 at odd ``u``,
+    slope +-1 between (dimensionless; ``z = H tri(y / L)`` along an a-crease column)."""
+    u = np.asarray(u, dtype=float)
+    return np.abs(np.mod(u + 1.0, 2.0) - 1.0)
+
+
+def hinge_direction(gamma: ArrayLike, eta: ArrayLike, ea: ArrayLike, eb: ArrayLike) -> Array:
+    """Unit hinge direction at angle ``eta`` [rad] from a panel's a-edge towards its b-edge.
+
+    ``ea``, ``eb``: the panel's edge vectors divided by their lengths (unit vectors in
+    space, shape ``(..., k)``; or the panel-local scales ``(1/a, 0)``, ``(0, 1/b)`` [1/m]
+    to get the hinge in edge fractions per metre); ``gamma`` [rad] is the angle between
+    them.  In the edge basis the direction is ``(sin(gamma - eta) ea + sin(eta) eb) /
+    sin(gamma)`` (the sine rule in the panel's parallelogram).
+    """
+    gamma = np.asarray(gamma, dtype=float)
+    eta = np.asarray(eta, dtype=float)
+    ea, eb = np.asarray(ea, dtype=float), np.asarray(eb, dtype=float)
+    return (np.sin(gamma - eta)[..., None] * ea + np.sin(eta)[..., None] * eb) / np.sin(gamma)
 
 
 def check_theta(theta: ArrayLike, name: str = "theta") -> Array:
@@ -93,19 +119,30 @@ class MiuraCell:
             psi=np.arcsin(st * np.sin(g)),
         )
 
+    def lattice(self, theta: ArrayLike, ij: ArrayLike) -> Array:
+        """Positions [m] of lattice vertices ``ij = (i, j)`` (integers, shape ``(..., 2)``)
+        at fold angle(s) ``theta`` [rad]; shape ``theta.shape + ij.shape[:-1] + (3,)``.
+
+        Vertex (i, j) is at ``(i S, j L + V [i odd], H [j odd])`` (the module's frame).
+        """
+        g = self.geometry(theta)
+        ij = np.asarray(ij)
+        i, j = ij[..., 0], ij[..., 1]
+        extra = (None,) * i.ndim
+        S, L, V, H = (np.asarray(v)[(..., *extra)] for v in (g.S, g.L, g.V, g.H))
+        # Eq. Constants (Schenk & Guest vertex positions)
+        x = i * S
+        y = j * L + V * (i % 2)
+        z = H * (j % 2)
+        return np.stack(np.broadcast_arrays(x, y, z), axis=-1).astype(float)
+
     def vertices(self, theta: ArrayLike, nx: int = 2, ny: int = 2) -> Array:
         """Vertex coordinates of an ``nx`` x ``ny`` grid of panels, shape
         ``theta.shape + (nx + 1, ny + 1, 3)`` [m]; the unit cell is nx = ny = 2
-        (nine vertices).  Vertex (i, j) is at ``(i S, j L + V [i odd], H [j odd])``.
+        (nine vertices).  See :meth:`lattice`.
         """
-        g = self.geometry(theta)
-        i = np.arange(nx + 1)[:, None]
-        j = np.arange(ny + 1)[None, :]
-        S, L, V, H = (np.asarray(v)[..., None, None] for v in (g.S, g.L, g.V, g.H))
-        x = i * S + 0.0 * j
-        y = j * L + V * (i % 2)
-        z = H * (j % 2) + 0.0 * i
-        return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
+        ij = np.stack(np.meshgrid(np.arange(nx + 1), np.arange(ny + 1), indexing="ij"), axis=-1)
+        return self.lattice(theta, ij)
 
 
 def panel_frame(cell: MiuraCell, eta: ArrayLike, theta: ArrayLike) -> tuple[Array, Array, Array]:
@@ -125,8 +162,7 @@ def panel_frame(cell: MiuraCell, eta: ArrayLike, theta: ArrayLike) -> tuple[Arra
     zero = np.zeros_like(g.H)
     ea = np.stack([zero, g.L, g.H], axis=-1) / cell.a
     eb = np.stack([-g.S, g.V, zero], axis=-1) / cell.b
-    sg = np.sin(cell.gamma)
-    x1 = (np.sin(cell.gamma - eta)[..., None] * ea + np.sin(eta)[..., None] * eb) / sg
+    x1 = hinge_direction(cell.gamma, eta, ea, eb)
     n = np.cross(ea, eb)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
     y1 = np.cross(x1, n)

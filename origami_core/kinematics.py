@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .geometry import Link, MiuraCell, check_theta
+from .geometry import SNAP, Link, MiuraCell, check_theta, triangle_wave
 from .validation import check_range
 
 __all__ = [
@@ -32,6 +32,8 @@ __all__ = [
     "sway_angle",
     "top_offset",
     "contact_margin",
+    "ridge_crossings",
+    "contact_margin_min",
     "SwayBranches",
     "sway_branches",
     "LinkClass",
@@ -44,18 +46,18 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-_SNAP = 1e-12  # angles this close to 0, pi/2, pi are treated as exactly singular
 
 
 def _cos_eta(eta: Array) -> Array:
     """cos(eta), exactly 0 at eta = pi/2 (float pi/2 gives 6e-17, which would pick a branch)."""
-    return np.where(np.abs(eta - np.pi / 2) < _SNAP, 0.0, np.cos(eta))
+    return np.where(np.abs(eta - np.pi / 2) < SNAP, 0.0, np.cos(eta))
 
 
 def compat_constants(cell: MiuraCell, eta: ArrayLike, theta: ArrayLike) -> tuple[Array, ...]:
     """The paper's c1..c6 (Eq. Constants) broadcast over ``eta`` and ``theta``."""
     g = cell.geometry(theta)
     eta = np.asarray(eta, dtype=float)
+    # Eq. Constants
     c1 = g.L
     c2 = cell.a * np.sin(g.psi)  # = H
     c3 = np.sqrt(g.L**2 + c2**2) * _cos_eta(eta)  # = a cos(eta)
@@ -76,7 +78,8 @@ def _beta_general(cell: MiuraCell, eta: ArrayLike, theta: ArrayLike) -> Array:
     c = compat_constants(cell, eta, theta)
     c1, c2, c3, c4, c5, c6 = c
     n1, n2 = _norms(c)
-    # Eq. Final_Eq: (-c3 c4 / n1) cos(beta) = (c2 c5 / n2) sin(beta), both sides times n1 n2
+    # Eq. Final_Eq: (-c3 c4 / n1) cos(beta) = (c2 c5 / n2) sin(beta), both sides times n1 n2;
+    # Eq. GeneralSolution with the atan2 branch in [0, pi]
     beta = np.arctan2(-c3 * c4 * n2, c2 * c5 * n1)
     beta = np.where(beta < 0.0, beta + np.pi, beta)
     # theta = 0 (Special Case 2, and Special Case 3 with eta = pi/2): the deployed state,
@@ -125,6 +128,7 @@ def top_offset(cell: MiuraCell, link: Link, theta: ArrayLike, beta: ArrayLike | 
     n1, n2 = _norms(c)
     cb, sb = np.cos(beta), np.sin(beta)
     d = link.d
+    # Eq. Delta_xyz
     dx = d * (-c3 * c4 * cb / n1 - c2 * c5 * sb / n2)
     dy = d * ((c1 * c6 - c3 * c5) * cb / n1 + c2 * c4 * sb / n2)
     dz = d * (c2 * c6 * cb / n1 - c1 * c4 * sb / n2)
@@ -148,11 +152,6 @@ def link_grid(eta: ArrayLike, d: ArrayLike = 1.0) -> Link:
     return lk
 
 
-def _triangle_wave(u: Array) -> Array:
-    """0 at even integers, 1 at odd integers, slope +-1 between (Eq. Condition_Contact)."""
-    return np.abs(np.mod(u + 1.0, 2.0) - 1.0)
-
-
 def contact_margin(cell: MiuraCell, link: Link, theta: ArrayLike,
                    beta: ArrayLike | None = None) -> Array:
     """Clearance [m] of the upper sheet above the lower one (Eq. Condition_Contact).
@@ -164,7 +163,8 @@ def contact_margin(cell: MiuraCell, link: Link, theta: ArrayLike,
     th = check_theta(theta)
     off = top_offset(cell, link, th, beta)
     g = cell.geometry(th)
-    return off[..., 2] - g.H * _triangle_wave(off[..., 1] / g.L)
+    # Eq. Condition_Contact: the lower profile is H tri(y / L); contact where dz <= it
+    return off[..., 2] - g.H * triangle_wave(off[..., 1] / g.L)
 
 
 @dataclass(frozen=True)
@@ -184,7 +184,7 @@ class SwayBranches:
 
 def is_double_branch(link: Link) -> bool:
     """True for eta = 0, pi/2, pi (within 1e-12 rad): a sway branch exists at theta = 0."""
-    return bool(min(abs(link.eta), abs(link.eta - np.pi / 2), abs(link.eta - np.pi)) < _SNAP)
+    return bool(min(abs(link.eta), abs(link.eta - np.pi / 2), abs(link.eta - np.pi)) < SNAP)
 
 
 def sway_branches(cell: MiuraCell, link: Link, theta: ArrayLike | None = None,
@@ -203,9 +203,9 @@ def sway_branches(cell: MiuraCell, link: Link, theta: ArrayLike | None = None,
         )
     th = check_theta(np.linspace(0.0, np.pi / 2, 91) if theta is None else theta)
     fold = _beta_general(cell, link.eta, th)
-    perpendicular = abs(link.eta - np.pi / 2) < _SNAP
+    perpendicular = abs(link.eta - np.pi / 2) < SNAP
     if perpendicular:
-        fold = np.where(th > 0.0, 0.0, 0.0)  # Path (ii) starts at (theta, beta) = (0, 0)
+        fold = np.zeros_like(th)  # Path (ii): beta = 0 from (theta, beta) = (0, 0) on
     return SwayBranches(
         sway_beta=np.linspace(0.0, np.pi, n_sway),
         theta=th,
@@ -216,51 +216,182 @@ def sway_branches(cell: MiuraCell, link: Link, theta: ArrayLike | None = None,
 
 # ----------------------------------------------------------------- classification
 
+def ridge_crossings(cell: MiuraCell, link: Link, m: ArrayLike) -> tuple[Array, NDArray[np.bool_]]:
+    """Fold angles [rad] where the upper sheet passes over ridge ``m`` of the lower one.
+
+    Ridge m (odd) of the lower profile ``H tri(y / L)`` is at ``|y| = m L``; on the rigid
+    path the offset's ``|dy| / L`` rises monotonically from 0 (theta = 0) to
+    ``(d / a) |sin(gamma - eta)| / cos(gamma)`` (theta = pi/2), and equals ``m`` at
+
+        tan(theta_m) = m |cos(eta)| / sqrt((d / a)^2 sin^2(gamma - eta) - m^2 cos^2(gamma))
+
+    (Eq. Condition_1 and the rectangular link put the offset along ``e_x x hinge``;
+    then ``(dy / L)^2 = (d/a)^2 sin^2(gamma - eta) sin^2(theta) / (cos^2(eta) -
+    (sin^2(gamma) - sin^2(eta)) sin^2(theta))``).  There the margin of
+    :func:`contact_margin` has its V-shaped minima ``dz - H``.
+
+    ``link`` may hold arrays of eta [rad] and d [m] (:func:`link_grid`); ``m`` broadcasts
+    with them.  Returns ``(theta, exists)``: ``exists`` is False where the offset never
+    reaches ridge m before the flat state (theta is pi/2 there), and for eta = pi/2.
+    """
+    eta = np.asarray(link.eta, dtype=float)
+    r = np.asarray(link.d, dtype=float) / cell.a
+    m = np.asarray(m, dtype=float)
+    g = cell.gamma
+    num = m * np.abs(_cos_eta(eta))
+    rad = (r * np.sin(g - eta)) ** 2 - (m * np.cos(g)) ** 2
+    exists = (num > 0.0) & (rad > 0.0)
+    theta = np.where(exists, np.arctan2(num, np.sqrt(np.maximum(rad, 0.0))), np.pi / 2)
+    return theta, exists
+
+
+def _ridge_count(cell: MiuraCell, link: Link, theta: Array) -> Array:
+    """Number of odd ridges ``m`` with ``|dy| / L >= m`` at fold angle ``theta`` (closed form)."""
+    eta = np.asarray(link.eta, dtype=float)
+    r = np.asarray(link.d, dtype=float) / cell.a
+    s2 = np.sin(theta) ** 2
+    den = _cos_eta(eta) ** 2 - (np.sin(cell.gamma) ** 2 - np.sin(eta) ** 2) * s2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.sqrt(np.where(den > 0.0, (r * np.sin(cell.gamma - eta)) ** 2 * s2 / den, np.inf))
+    return np.floor((np.minimum(u, 1e9) + 1.0) / 2.0)
+
+
+def _ridge_blocks(cell: MiuraCell, link: Link, theta_max: Array, rows: int):
+    """Yield ``(m, theta, exists)`` for the odd ridges passed below ``theta_max`` [rad], in
+    blocks of ascending m (memory bounded: about 2^20 values per block)."""
+    n = int(np.max(_ridge_count(cell, link, theta_max), initial=0.0))
+    block = max(1, min(n, 2**20 // max(rows, 1)))
+    for start in range(0, n, block):
+        m = 2.0 * np.arange(start, min(n, start + block)) + 1.0
+        theta, exists = ridge_crossings(cell, link, m)
+        yield m, theta, exists & (theta < theta_max[..., None])
+
+
+def _theta_samples(n_theta: int) -> Array:
+    """Fold angles (0, pi/2) sampled uniformly plus 20 clustered geometrically towards pi/2
+    (down to 1e-11 rad from it), where designs near a boundary touch."""
+    return np.union1d(np.linspace(0.0, np.pi / 2, n_theta + 1)[1:-1],
+                      np.pi / 2 - np.logspace(-1.5, -11, 20))
+
+
 def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: int = 361,
                        iters: int = 60) -> Array:
     """Fold angle [rad] of first panel contact, broadcast over ``eta`` and ``d``.
 
     Returns pi/2 where no contact happens before the flat state (flat-foldable).
-    The margin of :func:`contact_margin` is sampled at ``n_theta`` fold angles
-    in (0, pi/2), plus 20 clustered geometrically towards pi/2 (down to 1e-11
-    rad from it), and the first sign change is refined by bisection (``iters``
-    halvings: ~1e-18 rad).  A contact closer than 1e-11 rad to the flat state
-    counts as flat-foldable.  eta = pi/2 touches with zero gap at every theta > 0
-    (margin = 0 up to rounding) and is flat-foldable by the paper's reading; it
-    is mapped to pi/2 here (see :func:`classify`).
+    The margin of :func:`contact_margin` is evaluated at ``n_theta`` fold angles
+    in (0, pi/2) plus 20 clustered towards pi/2 (:func:`_theta_samples`) and, exactly,
+    at every ridge crossing (:func:`ridge_crossings`, its V-shaped minima, whose
+    penetration windows can be far narrower than the sampling); the first
+    penetration is refined by bisection (``iters`` halvings: ~1e-18 rad).  A contact
+    closer than 1e-11 rad to the flat state counts as flat-foldable.  eta = pi/2
+    touches with zero gap at every theta > 0 (margin = 0 up to rounding) and is
+    flat-foldable by the paper's reading; it is mapped to pi/2 here (see :func:`classify`).
     """
     eta = link_grid(eta, d).eta
     d = np.asarray(d, dtype=float)
     shape = np.broadcast_shapes(eta.shape, d.shape)
     e = np.broadcast_to(eta, shape)[..., None]
     dd = np.broadcast_to(d, shape)[..., None]
-    # uniform samples plus a geometric cluster towards the flat state, where the
-    # contact of designs near a boundary (e.g. eta -> 2 gamma - 90 deg) happens
-    th = np.union1d(np.linspace(0.0, np.pi / 2, n_theta + 1)[1:-1],
-                    np.pi / 2 - np.logspace(-1.5, -11, 20))
-
-    lk = link_grid(e, 1.0)
-
-    def margin(theta: Array) -> Array:
-        off = top_offset(cell, lk, theta) * dd[..., None]
-        g = cell.geometry(theta)
-        return off[..., 2] - g.H * _triangle_wave(off[..., 1] / g.L)
-
-    m = margin(th)  # shape + (n_theta - 1,)
+    th = _theta_samples(n_theta)
+    lk = link_grid(e, dd)
     scale = dd * 1e-12
-    hit = m < -scale
+
+    # first sampled penetration: brackets [previous sample, first penetrating sample]
+    hit = contact_margin(cell, lk, th) < -scale
     any_hit = hit.any(axis=-1)
-    k = np.argmax(hit, axis=-1)  # first sampled penetration
-    lo = np.where(k > 0, th[np.maximum(k - 1, 0)], 0.0)[..., None]
-    hi = th[k][..., None]
+    k = np.argmax(hit, axis=-1)
+    lo = np.where(k > 0, th[np.maximum(k - 1, 0)], 0.0)
+    hi = th[k]
+
+    # a ridge crossing before it that penetrates: the first such ridge m brackets
+    # [max(ridge m - 2, the sample below), ridge m]
+    bound = np.where(any_hit, hi, th[-1])
+    m_first = np.zeros(shape)
+    t_first = np.full(shape, np.pi / 2)
+    for m, t, ok in _ridge_blocks(cell, lk, bound, int(np.prod(shape))):
+        t_eval = np.where(ok, t, bound[..., None])
+        pen = ok & (contact_margin(cell, lk, t_eval) < -scale)
+        new = pen.any(axis=-1) & (m_first == 0)
+        j = np.argmax(pen, axis=-1)
+        m_first = np.where(new, m[j], m_first)
+        t_first = np.where(new, np.take_along_axis(t_eval, j[..., None], -1)[..., 0], t_first)
+        if np.all(m_first > 0):
+            break
+    at_ridge = m_first > 0
+    t_prev, _ = ridge_crossings(cell, link_grid(eta, d), np.maximum(m_first - 2.0, 1.0))
+    t_prev = np.where(m_first > 1, t_prev, 0.0)
+    below = np.searchsorted(th, t_first) - 1
+    t_below = np.where(below >= 0, th[np.maximum(below, 0)], 0.0)
+    lo = np.where(at_ridge, np.maximum(t_prev, t_below), lo)[..., None]
+    hi = np.where(at_ridge, t_first, hi)[..., None]
+
     for _ in range(iters):
         mid = 0.5 * (lo + hi)
-        pen = margin(mid[..., 0][..., None] * np.ones(1))[..., 0:1] < -scale
+        pen = contact_margin(cell, lk, mid) < -scale
         hi = np.where(pen, mid, hi)
         lo = np.where(pen, lo, mid)
-    out = np.where(any_hit, hi[..., 0], np.pi / 2)
-    perpendicular = np.abs(np.broadcast_to(eta, shape) - np.pi / 2) < _SNAP
+    out = np.where(any_hit | at_ridge, hi[..., 0], np.pi / 2)
+    perpendicular = np.abs(np.broadcast_to(eta, shape) - np.pi / 2) < SNAP
     return np.where(perpendicular, np.pi / 2, out)
+
+
+def contact_margin_min(cell: MiuraCell, eta: ArrayLike, d: ArrayLike,
+                       theta_max: float = np.pi / 2, n_theta: int = 361, iters: int = 80,
+                       ) -> tuple[Array, Array]:
+    """Minimum [m] of :func:`contact_margin` over the rigid path, theta in [0, theta_max].
+
+    Broadcast over ``eta`` [rad] and ``d`` [m]; returns ``(margin_min, theta_at)``
+    [m, rad].  The candidates are the ends, every ridge crossing below ``theta_max``
+    (the V-shaped minima, exact: :func:`ridge_crossings`) and every local minimum of
+    the margin sampled as in :func:`locking_angle_grid`, refined by golden-section
+    search over its two neighbouring intervals (``iters`` steps).
+    """
+    eta = link_grid(eta, d).eta
+    d = np.asarray(d, dtype=float)
+    shape = np.broadcast_shapes(eta.shape, d.shape)
+    lk = link_grid(np.broadcast_to(eta, shape)[..., None], np.broadcast_to(d, shape)[..., None])
+    tmax = float(check_theta(theta_max, "theta_max"))
+    th = np.concatenate([[0.0], _theta_samples(n_theta), [np.pi / 2]])
+    th = np.unique(np.minimum(th, tmax))
+
+    def margin(theta: Array) -> Array:
+        return contact_margin(cell, lk, theta)
+
+    mg = margin(th)
+    best = mg.min(axis=-1)
+    where_ = th[np.argmin(mg, axis=-1)]
+    if th.size >= 3:
+        # local minima of the samples: golden-section search on [th[i-1], th[i+1]]
+        inner = (mg[..., 1:-1] <= mg[..., :-2]) & (mg[..., 1:-1] <= mg[..., 2:])
+        a = np.broadcast_to(th[:-2], inner.shape).copy()
+        b = np.broadcast_to(th[2:], inner.shape).copy()
+        phi = (np.sqrt(5.0) - 1.0) / 2.0
+        c, e = b - phi * (b - a), a + phi * (b - a)
+        fc, fe = margin(c), margin(e)
+        for _ in range(iters):
+            left = fc < fe
+            b = np.where(left, e, b)
+            a = np.where(left, a, c)
+            c, e = np.where(left, b - phi * (b - a), e), np.where(left, c, a + phi * (b - a))
+            f_new = margin(np.where(left, c, e))
+            fc, fe = np.where(left, f_new, fe), np.where(left, fc, f_new)
+        t_loc = np.where(fc < fe, c, e)
+        f_loc = np.where(inner, np.minimum(fc, fe), np.inf)
+        j = np.argmin(f_loc, axis=-1)
+        f_j = np.take_along_axis(f_loc, j[..., None], -1)[..., 0]
+        better = f_j < best
+        best = np.where(better, f_j, best)
+        where_ = np.where(better, np.take_along_axis(t_loc, j[..., None], -1)[..., 0], where_)
+    for _, t, ok in _ridge_blocks(cell, lk, np.full(shape, np.nextafter(tmax, np.inf)),
+                                  int(np.prod(shape))):
+        f = np.where(ok, margin(np.where(ok, t, 0.0)), np.inf)
+        j = np.argmin(f, axis=-1)
+        f_j = np.take_along_axis(f, j[..., None], -1)[..., 0]
+        better = f_j < best
+        best = np.where(better, f_j, best)
+        where_ = np.where(better, np.take_along_axis(t, j[..., None], -1)[..., 0], where_)
+    return best, where_
 
 
 @dataclass(frozen=True)

@@ -23,17 +23,15 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .geometry import Link, MiuraCell, check_theta
+from .geometry import SNAP, Link, MiuraCell, check_theta, hinge_direction, triangle_wave
 from .kinematics import (
-    _SNAP,
-    _triangle_wave,
     classify,
     contact_margin,
     is_double_branch,
     sway_angle,
     top_offset,
 )
-from .validation import check_range
+from .validation import check_count, check_range
 
 __all__ = ["Sheet", "LinkSite", "Stack", "StackState", "CrossSection"]
 
@@ -72,10 +70,8 @@ class Sheet:
     @classmethod
     def rect(cls, nx: int, ny: int, i0: int = 0, j0: int = 0, **kw) -> Sheet:
         """A rectangular sheet of ``nx`` x ``ny`` panels (a unit cell is 2 x 2)."""
-        for name, v in (("nx", nx), ("ny", ny)):
-            if int(v) != v or v < 1:
-                raise ValueError(f"{name} = {v} must be an integer >= 1")
-        return cls(np.ones((int(nx), int(ny)), dtype=bool), i0, j0, **kw)
+        nx, ny = int(check_count("nx", nx, 1)), int(check_count("ny", ny, 1))
+        return cls(np.ones((nx, ny), dtype=bool), i0, j0, **kw)
 
     @classmethod
     def triangle(cls, nx: int, ny: int, i0: int = 0, j0: int = 0, **kw) -> Sheet:
@@ -123,13 +119,6 @@ class LinkSite:
     v: float = 0.5
 
 
-def _lattice(cell: MiuraCell, theta: float, ij: NDArray[np.int64]) -> Array:
-    """Positions of lattice vertices (i, j) at fold angle theta, shape (n, 3)."""
-    g = cell.geometry(theta)
-    i, j = ij[:, 0], ij[:, 1]
-    return np.stack([i * g.S, j * g.L + g.V * (i % 2), g.H * (j % 2)], axis=1).astype(float)
-
-
 @dataclass(frozen=True)
 class CrossSection:
     """Cut of the stack by a plane x = const, in that plane's (y, z) coordinates [m].
@@ -165,7 +154,7 @@ class StackState:
     def sheet_vertices(self) -> list[Array]:
         """Vertex coordinates of each layer, a list of (nv_k, 3) arrays [m]."""
         cell = self.stack.cell
-        return [_lattice(cell, self.theta, s.topology[0]) + o
+        return [cell.lattice(self.theta, s.topology[0]) + o
                 for s, o in zip(self.stack.sheets, self.layer_origins, strict=True)]
 
     @property
@@ -193,13 +182,12 @@ class StackState:
         uv = np.array([[s.u, s.v] for s in sites])
         odd = ij[:, 0] % 2 == 1
         corner_ij = ij + np.stack([odd.astype(int), np.zeros_like(ij[:, 1])], axis=1)
-        corner = _lattice(cell, self.theta, corner_ij)
-        a_end = _lattice(cell, self.theta, corner_ij + [0, 1])
-        b_end = _lattice(cell, self.theta, np.stack([ij[:, 0] + (~odd), ij[:, 1]], axis=1))
+        corner = cell.lattice(self.theta, corner_ij)
+        a_end = cell.lattice(self.theta, corner_ij + [0, 1])
+        b_end = cell.lattice(self.theta, np.stack([ij[:, 0] + (~odd), ij[:, 1]], axis=1))
         ea = (a_end - corner) / cell.a
         eb = (b_end - corner) / cell.b
-        eta, gam = st.link.eta, cell.gamma
-        hinge = (np.sin(gam - eta) * ea + np.sin(eta) * eb) / np.sin(gam)
+        hinge = hinge_direction(cell.gamma, st.link.eta, ea, eb)
         mid = corner + uv[:, :1] * cell.a * ea + uv[:, 1:] * cell.b * eb
         gaps = np.array([s.gap for s in sites])
         base = self.layer_origins[gaps]
@@ -223,6 +211,27 @@ class StackState:
     def n_open_layers(self) -> int:
         """Layers separated by open gaps: collapsed gaps merge their two layers."""
         return int(1 + np.count_nonzero(~self.collapsed))
+
+    def layer_area(self, k: int = 0) -> float:
+        """Area [m^2] of layer ``k``: the sum of its panels (|d1 x d2| / 2 of each planar
+        quad's diagonals; rigid folding keeps it at the flat value)."""
+        p = self.sheet_vertices[k][self.sheet_panels[k]]  # (n_panels, 4, 3)
+        return float(0.5 * np.linalg.norm(np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]),
+                                          axis=1).sum())
+
+    def layer_outline(self, k: int = 0) -> Array:
+        """Outline of layer ``k``: every panel edge used by exactly one panel, as segments
+        of shape (n_edges, 2, 3) [m] (unordered; ``layer_perimeter`` sums their lengths)."""
+        quads = self.sheet_panels[k]
+        edges = np.stack([quads, np.roll(quads, -1, axis=1)], axis=-1).reshape(-1, 2)
+        uniq, count = np.unique(np.sort(edges, axis=1), axis=0, return_counts=True)
+        rim = uniq[count == 1]
+        return self.sheet_vertices[k][rim]
+
+    def layer_perimeter(self, k: int = 0) -> float:
+        """Length [m] of the outline of layer ``k`` (:meth:`layer_outline`)."""
+        seg = self.layer_outline(k)
+        return float(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1).sum())
 
     @cached_property
     def bounding_box(self) -> tuple[Array, Array]:
@@ -259,7 +268,7 @@ class StackState:
             p = col - sheet.i0
             if not 0 <= p < sheet.mask.shape[0]:
                 continue
-            v = V * _triangle_wave(xs / S) if S > 0 else 0.0
+            v = V * float(triangle_wave(xs / S)) if S > 0 else 0.0
             rows = np.flatnonzero(sheet.mask[p])
             # split the column into runs of consecutive panels
             for run in np.split(rows, np.flatnonzero(np.diff(rows) > 1) + 1):
@@ -315,10 +324,10 @@ class Stack:
                                      f"eta = {np.rad2deg(self.link.eta):g} deg leaves the panel")
 
     def _hinge_local(self) -> tuple[float, float]:
-        """Hinge vector (length w) in panel-local (u, v) units."""
-        eta, gam, w = self.link.eta, self.cell.gamma, self.link.w
-        return (w * np.sin(gam - eta) / (self.cell.a * np.sin(gam)),
-                w * np.sin(eta) / (self.cell.b * np.sin(gam)))
+        """Hinge vector (length w) in panel-local (u, v) units (edge fractions)."""
+        u, v = self.link.w * hinge_direction(self.cell.gamma, self.link.eta,
+                                             [1.0 / self.cell.a, 0.0], [0.0, 1.0 / self.cell.b])
+        return float(u), float(v)
 
     @property
     def n_layers(self) -> int:
@@ -327,6 +336,12 @@ class Stack:
     @property
     def n_gaps(self) -> int:
         return len(self.sheets) - 1
+
+    @cached_property
+    def links_per_gap(self) -> NDArray[np.int64]:
+        """Number of links in each gap, shape (n_gaps,)."""
+        gaps = np.array([s.gap for s in self.sites], dtype=np.int64)
+        return np.bincount(gaps, minlength=self.n_gaps)[: self.n_gaps].astype(np.int64)
 
     @cached_property
     def link_class(self):
@@ -340,9 +355,8 @@ class Stack:
         """``n_layers`` identical nx x ny sheets with links on every ``every``-th
         panel of each even row of every gap (``sites_per_panel`` links along u, at
         v = 1/3 in even gaps and 2/3 in odd gaps)."""
-        if int(n_layers) != n_layers or n_layers < 1:
-            raise ValueError(f"n_layers = {n_layers} must be an integer >= 1")
-        sheets = [Sheet.rect(nx, ny, **sheet_kw) for _ in range(int(n_layers))]
+        n_layers = int(check_count("n_layers", n_layers, 1))
+        sheets = [Sheet.rect(nx, ny, **sheet_kw) for _ in range(n_layers)]
         us = (np.arange(sites_per_panel) + 0.5) / sites_per_panel
         # stagger v by gap parity so that the links above and below a middle layer
         # do not share hinge points on its two faces
@@ -363,15 +377,19 @@ class Stack:
 
     # ------------------------------------------------------------------- states
     def state(self, theta: float, betas: ArrayLike | None = None, *,
-              check_contact: bool = True) -> StackState:
-        """The stack at fold angle ``theta`` [rad] with per-gap link angles ``betas``.
+              check_contact: bool = True, on_path: bool = True) -> StackState:
+        """The stack at fold angle ``theta`` [rad] with per-gap link angles ``betas`` [rad].
 
-        ``betas`` defaults to the rigid folding path.  Other values are sway
-        states and exist only at theta = 0 for double-branch designs (eta = 0,
-        pi/2, pi; Fig. Kinematics Path (i)); anything else, or a theta past the
-        self-locking angle, raises ValueError.  ``check_contact=False`` skips the
-        self-locking check (the rigid geometry past contact, e.g. as a reference
-        or starting guess for an elastic model whose sheets may interpenetrate).
+        ``betas`` (one per gap, or one for all) defaults to the rigid folding path.
+        Other values are sway states and exist only at theta = 0 for double-branch
+        designs (eta = 0, pi/2, pi; Fig. Kinematics Path (i)); anything else, or a
+        theta past the self-locking angle, raises ValueError.  ``check_contact=False``
+        skips the self-locking check (the rigid geometry past contact, e.g. as a
+        reference or starting guess for an elastic model whose sheets may
+        interpenetrate).  ``on_path=False`` accepts any ``betas`` in [0, pi] at any
+        theta (a geometric placement off the rigid path: the links keep their length
+        and the layers stay parallel, but the kinematic compatibility of Eq.
+        Condition_1 is not asked for).
         """
         th = float(check_theta(theta))
         lock = self.link_class.locking_angle if check_contact else np.pi / 2
@@ -386,7 +404,7 @@ class Stack:
         else:
             b = np.broadcast_to(np.asarray(betas, dtype=float), (self.n_gaps,)).copy()
             check_range("betas", np.rad2deg(b), 0.0, 180.0, unit="deg")
-            sway_ok = th == 0.0 and is_double_branch(self.link)
+            sway_ok = (th == 0.0 and is_double_branch(self.link)) or not on_path
             off_path = np.abs(b - rigid) > 1e-9
             if off_path.any() and not sway_ok:
                 k = int(np.argmax(off_path))
@@ -396,6 +414,6 @@ class Stack:
                     "sway states exist only at theta = 0 for eta in {0, 90, 180} deg")
         offsets = (top_offset(self.cell, self.link, th, b) if self.n_gaps
                    else np.zeros((0, 3)))
-        if abs(self.link.eta - np.pi / 2) < _SNAP and self.n_gaps:
+        if abs(self.link.eta - np.pi / 2) < SNAP and self.n_gaps:
             offsets[:, 0] = 0.0  # exactly symmetric (cos(pi/2) rounding)
         return StackState(self, th, b, np.atleast_2d(offsets).reshape(-1, 3))

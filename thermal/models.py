@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from origami_core.cases import CaseError
 
-from .constants import SIGMA, T_SPACE
+from .constants import PAPER_SHIELD, SIGMA, T_SPACE
 from .paper import paper_resistance
 from .shield import ShieldState
 from .solver import LayerSolution, solve_layers
@@ -40,10 +40,10 @@ class ThermalSetup:
     ``hot_side`` "bottom" (layer 0 faces the sun) or "top".
     """
 
-    T_hot: float = 383.0
-    T_cold: float = 36.0
-    emissivity: Any = 0.05
-    conductivity: Any = 237.0
+    T_hot: float = PAPER_SHIELD["T_hot"]
+    T_cold: float = PAPER_SHIELD["T_cold"]
+    emissivity: Any = PAPER_SHIELD["emissivity"]
+    conductivity: Any = PAPER_SHIELD["conductivity"]
     h_contact: float = np.inf
     plate_model: str = "infinite"
     T_env: float = T_SPACE

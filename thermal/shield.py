@@ -28,6 +28,7 @@ from origami_core import Link, MiuraCell
 from origami_core.stack import LinkSite, Sheet, Stack, StackState
 
 from .checks import check_count, check_positive
+from .constants import PAPER_SHIELD
 from .viewfactor import view_factor_mc
 
 __all__ = [
@@ -38,7 +39,6 @@ __all__ = [
     "shield_state",
     "top_collapse_masks",
     "all_collapse_masks",
-    "layer_area_perimeter",
 ]
 
 Array = NDArray[np.float64]
@@ -67,27 +67,11 @@ def corner_panels(sheet: Sheet) -> list[tuple[int, int]]:
     return out
 
 
-def layer_area_perimeter(state: StackState, layer: int = 0) -> tuple[float, float]:
-    """Area [m^2] (sum of its panels) and outline length [m] of one layer of a state.
-
-    Panel areas from the quads' diagonals (|d1 x d2| / 2, exact for planar
-    quads); the outline is every panel edge used by exactly one panel.
-    """
-    v = state.sheet_vertices[layer]
-    quads = state.sheet_panels[layer]
-    p = v[quads]  # (np, 4, 3)
-    area = 0.5 * np.linalg.norm(np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]), axis=1).sum()
-    edges = np.stack([quads, np.roll(quads, -1, axis=1)], axis=-1).reshape(-1, 2)
-    key = np.sort(edges, axis=1)
-    uniq, count = np.unique(key, axis=0, return_counts=True)
-    rim = uniq[count == 1]
-    perimeter = np.linalg.norm(v[rim[:, 0]] - v[rim[:, 1]], axis=1).sum()
-    return float(area), float(perimeter)
-
-
 def heat_shield_stack(*, n_layers: int = 7, nx: int = 12, ny: int = 9, gamma: float = np.pi / 3,
-                      area: float = 249.75, link_length: float = 0.4, link_width: float = 0.5,
-                      link_thickness: float = 1e-3) -> Stack:
+                      area: float = PAPER_SHIELD["area"],
+                      link_length: float = PAPER_SHIELD["link_length"],
+                      link_width: float = PAPER_SHIELD["link_width"],
+                      link_thickness: float = PAPER_SHIELD["link_thickness"]) -> Stack:
     """The paper's shield: ``n_layers`` triangular sheets, eta = 90 deg links at three corners.
 
     Parameters
@@ -175,9 +159,7 @@ def shield_state(state: StackState, plan: ShieldState | None = None) -> ShieldSt
     perimeter and panels are reused (they do not change with the sway betas).
     """
     st = state.stack
-    n_gaps = st.n_gaps
-    links = np.bincount(np.array([s.gap for s in state.link_sites], dtype=np.int64),
-                        minlength=n_gaps)[:n_gaps] if state.link_sites else np.zeros(n_gaps, int)
+    links = st.links_per_gap
     if plan is not None:
         return ShieldState(
             n_layers=st.n_layers, n_open=state.n_open_layers,
@@ -186,11 +168,11 @@ def shield_state(state: StackState, plan: ShieldState | None = None) -> ShieldSt
             link_length=float(st.link.d), link_width=float(st.link.w),
             link_thickness=float(st.link.t), area=plan.area, perimeter=plan.perimeter,
             cells=plan.cells)
-    area, perimeter = layer_area_perimeter(state, 0)
+    area, perimeter = state.layer_area(0), state.layer_perimeter(0)
     first = st.sheets[0].mask
     for k, sh in enumerate(st.sheets[1:], start=1):
         if sh.mask.shape != first.shape or not np.array_equal(sh.mask, first):
-            a_k, _ = layer_area_perimeter(state, k)
+            a_k = state.layer_area(k)
             if not np.isclose(a_k, area, rtol=1e-9):
                 raise ValueError(f"the thermal models need layers of equal area; layer {k} "
                                  f"has {a_k:g} m^2, layer 0 {area:g} m^2")

@@ -53,7 +53,7 @@ from origami_core.cases import CaseError
 from origami_core.validation import ConvergenceError, check_range
 
 from .checks import check_count, check_emissivity, check_positive, check_temperatures
-from .constants import SIGMA, T_SPACE
+from .constants import PAPER_SHIELD, SIGMA, T_SPACE
 from .materials import ConstantConductivity, ConstantEmissivity
 from .radiation import grey_gap
 
@@ -348,8 +348,8 @@ def solve_layers(
     link_width: ArrayLike,
     link_thickness: ArrayLike,
     links: ArrayLike = 0,
-    emissivity: Any = 0.05,
-    conductivity: Any = 237.0,
+    emissivity: Any = PAPER_SHIELD["emissivity"],
+    conductivity: Any = PAPER_SHIELD["conductivity"],
     contact: ArrayLike = False,
     h_contact: ArrayLike = np.inf,
     view_factor: ArrayLike = 1.0,

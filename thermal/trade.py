@@ -18,7 +18,7 @@ import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
 
-from .constants import ALUMINIUM_DENSITY
+from .constants import ALUMINIUM_DENSITY, PAPER_SHIELD
 from .models import ThermalSetup, paper_states, solve_states
 from .shield import (
     ShieldState,
@@ -39,10 +39,10 @@ class TradeDesign:
     nx: int = 12
     ny: int = 9
     gamma: float = np.pi / 3
-    area: float = 249.75
-    link_length: float = 0.4
-    link_width: float = 0.5
-    link_thickness: float = 1e-3
+    area: float = PAPER_SHIELD["area"]
+    link_length: float = PAPER_SHIELD["link_length"]
+    link_width: float = PAPER_SHIELD["link_width"]
+    link_thickness: float = PAPER_SHIELD["link_thickness"]
 
 
 def trade_states(design: TradeDesign, N_values: NDArray[np.int64], sway_design: int,
@@ -71,8 +71,9 @@ def _var(data, dims, units, long_name):
 def trade_study(setup: ThermalSetup, *, design: TradeDesign = TradeDesign(),
                 N_values: NDArray[np.int64] | None = None,
                 n_values: NDArray[np.int64] | None = None, sway_design: int = 7,
-                paper_emissivity: float = 0.05, paper_conductivity: float = 237.0,
-                paper_sigma: float = 5.7e-8) -> xr.Dataset:
+                paper_emissivity: float = PAPER_SHIELD["emissivity"],
+                paper_conductivity: float = PAPER_SHIELD["conductivity"],
+                paper_sigma: float = PAPER_SHIELD["sigma"]) -> xr.Dataset:
     """The trade Dataset: R of Eq. Thermal_R and of the coupled model over (state, n) and (sway, n).
 
     ``setup`` drives the coupled model (eps(T), k(T), contact, plates); the
