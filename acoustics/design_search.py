@@ -72,33 +72,33 @@ class DesignSearchParams(_Geometry):
                                                                           "homogenised"))
     band_frequencies: tuple[float, ...] = param((280.0, 300.0, 320.0),
                                                 "band of the robust objective: frequencies",
-                                                unit="Hz", lo=0, lo_open=True)
+                                                unit="Hz", lo=0, hi=1e6, lo_open=True)
     band_incidences: tuple[float, ...] = param(tuple(_D([40.0, 45.0, 50.0]).tolist()),
                                                "band of the robust objective: incidences",
                                                angle=True, lo=-80, hi=80)
     grid_t: tuple[float, ...] = param((0.001, 0.002, 0.003, 0.004), "grid: plate thickness",
-                                      unit="m", lo=0, lo_open=True)
+                                      unit="m", lo=0, hi=100.0, lo_open=True)
     grid_hole_diameters: tuple[float, ...] = param((0.006, 0.008, 0.010, 0.012),
-                                                   "grid: hole diameters", unit="m", lo=0,
+                                                   "grid: hole diameters", unit="m", lo=0, hi=100.0,
                                                    lo_open=True)
     grid_hole_pitch: tuple[float, ...] = param((0.04, 0.05, 0.06), "grid: hole pitch",
-                                               unit="m", lo=0, lo_open=True)
+                                               unit="m", lo=0, hi=100.0, lo_open=True)
     grid_member_scales: tuple[float, ...] = param((0.96, 1.0, 1.04),
-                                                  "grid: member c / c_matched", lo=0,
+                                                  "grid: member c / c_matched", lo=0, hi=100.0,
                                                   lo_open=True)
     min_height_fraction: float = param(0.7, "exclude designs whose object height H1 is below "
                                        "this fraction of the reference design's", lo=0, hi=1)
     refine_evaluations: int = param(30, "designs per Nelder-Mead refinement (its start "
-                                    "included; 0: no refinement)", lo=0)
+                                    "included; 0: no refinement)", lo=0, hi=100_000)
     refine_steps: tuple[float, ...] = param((0.5e-3, 1e-3, 0.02),
                                             "Nelder-Mead scales of (t [m], hole diameter [m], "
-                                            "member scale)", lo=0, lo_open=True)
+                                            "member scale)", lo=0, hi=100.0, lo_open=True)
     refine_bounds_t: tuple[float, ...] = param((0.5e-3, 5e-3), "refinement bounds of t",
-                                               unit="m", lo=0, lo_open=True)
+                                               unit="m", lo=0, hi=100.0, lo_open=True)
     refine_bounds_scale: tuple[float, ...] = param((0.85, 1.15),
                                                    "refinement bounds of the member scale",
-                                                   lo=0, lo_open=True)
-    workers: int = param(2, "processes of the pool", lo=1)
+                                                   lo=0, hi=100.0, lo_open=True)
+    workers: int = param(2, "processes of the pool", lo=1, hi=256)
 
 
 _OBJECT_CACHE: dict = {}  # per process: triangle -> object band

@@ -66,22 +66,25 @@ _MODELS = ("impedance", "homogenised")
 class DesignStudyParams(_Geometry):
     model: str = param("impedance", "cloak model of the study", choices=_MODELS)
     reference_a: float = param(0.05, "Miura panel a of the reference (paper-geometry) design",
-                               unit="m", lo=0, lo_open=True)
+                               unit="m", lo=0, hi=100.0, lo_open=True)
     reference_clearance: float = param(0.01, "plate-end clearance of the reference design",
-                                       unit="m", lo=0)
+                                       unit="m", lo=0, hi=100.0)
     map_hole_diameters: tuple[float, ...] = param((0.006, 0.008, 0.010, 0.012),
-                                                  "map: hole diameters", unit="m", lo=0,
+                                                  "map: hole diameters", unit="m", lo=0, hi=100.0,
                                                   lo_open=True)
     map_member_scales: tuple[float, ...] = param((1.0, 0.92, 1.08, 1.16),
-                                                 "map: member c / c_matched", lo=0,
+                                                 "map: member c / c_matched", lo=0, hi=100.0,
                                                  lo_open=True)
     line_a: tuple[float, ...] = param((0.05, 0.0125), "line: Miura panel a", unit="m", lo=0,
+                                      hi=100.0,
                                       lo_open=True)
-    line_t: tuple[float, ...] = param((0.002, 0.004), "line: plate thickness", unit="m", lo=0)
+    line_t: tuple[float, ...] = param((0.002, 0.004), "line: plate thickness", unit="m", lo=0,
+                                      hi=100.0)
     line_hole_pitch: tuple[float, ...] = param((0.04, 0.06), "line: hole pitch", unit="m",
-                                               lo=0, lo_open=True)
+                                               lo=0, hi=100.0, lo_open=True)
     robust_frequencies: tuple[float, ...] = param((280.0, 290.0, 300.0, 310.0, 320.0),
                                                   "robustness: frequencies", unit="Hz", lo=0,
+                                                  hi=1e6,
                                                   lo_open=True)
     robust_incidences: tuple[float, ...] = param(tuple(_D([40.0, 45.0, 50.0]).tolist()),
                                                  "robustness: incidence angles", angle=True,
@@ -89,16 +92,18 @@ class DesignStudyParams(_Geometry):
     candidate_labels: tuple[str, ...] = param((), "candidates: names of explicit designs "
                                               "(e.g. from cloak_design_search)")
     candidate_t: tuple[float, ...] = param((), "candidates: plate thickness", unit="m", lo=0,
+                                           hi=100.0,
                                            lo_open=True)
     candidate_hole_diameter: tuple[float, ...] = param((), "candidates: hole diameter",
-                                                       unit="m", lo=0, lo_open=True)
+                                                       unit="m", lo=0, hi=100.0, lo_open=True)
     candidate_hole_pitch: tuple[float, ...] = param((), "candidates: hole pitch", unit="m",
-                                                    lo=0, lo_open=True)
+                                                    lo=0, hi=100.0, lo_open=True)
     candidate_member_scale: tuple[float, ...] = param((), "candidates: member c / c_matched",
-                                                      lo=0, lo_open=True)
+                                                      lo=0, hi=100.0, lo_open=True)
     fine_ppw: tuple[float, ...] = param((14.0, 18.0), "mesh-convergence levels of the best "
-                                        "and the most robust design (after ppw)", lo=4)
+                                        "and the most robust design (after ppw)", lo=4, hi=1000.0)
     grid_step: float = param(0.05, "spacing of the field grids in the figure", unit="m", lo=0,
+                             hi=100.0,
                              lo_open=True)
 
 

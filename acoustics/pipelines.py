@@ -50,41 +50,44 @@ class _Geometry:
 
     tilt: float = param(_D(23.1), "plate tilt to the ground (light axis of the map)", angle=True,
                         lo=0, hi=45, lo_open=True, hi_open=True)
-    n_plates: int = param(9, "number of plates (Miura sheets) per half", lo=2)
-    d: float = param(0.05, "plate spacing = link length", unit="m", lo=0, lo_open=True)
-    t: float = param(3e-3, "plate thickness (acrylic, assumed)", unit="m", lo=0)
-    hole_diameter: float = param(8e-3, "hole diameter s", unit="m", lo=0, lo_open=True)
-    hole_pitch: float = param(0.05, "hole interval (square lattice)", unit="m", lo=0,
+    n_plates: int = param(9, "number of plates (Miura sheets) per half", lo=2, hi=100)
+    d: float = param(0.05, "plate spacing = link length", unit="m", lo=0, hi=100.0, lo_open=True)
+    t: float = param(3e-3, "plate thickness (acrylic, assumed)", unit="m", lo=0, hi=1.0)
+    hole_diameter: float = param(8e-3, "hole diameter s", unit="m", lo=0, hi=100.0, lo_open=True)
+    hole_pitch: float = param(0.05, "hole interval (square lattice)", unit="m", lo=0, hi=100.0,
                               lo_open=True)
-    a: float = param(0.05, "Miura panel side a (along the cut)", unit="m", lo=0, lo_open=True)
-    b: float = param(0.05, "Miura panel side b", unit="m", lo=0, lo_open=True)
+    a: float = param(0.05, "Miura panel side a (along the cut)", unit="m", lo=0, hi=100.0,
+                     lo_open=True)
+    b: float = param(0.05, "Miura panel side b", unit="m", lo=0, hi=100.0, lo_open=True)
     gamma: float = param(_D(60.0), "Miura sector angle", angle=True, lo=0, hi=90, lo_open=True,
                          hi_open=True)
     eta: float = param(_D(60.0), "link orientation angle", angle=True, lo=0, hi=180)
-    link_w: float = param(0.01, "link width", unit="m", lo=0, lo_open=True)
-    link_t: float = param(0.6e-3, "link thickness", unit="m", lo=0, lo_open=True)
-    nx: int = param(20, "Miura panels across the 2-D cut (out of plane)", lo=1)
-    n_links: int = param(80, "links of the stack", lo=1)
+    link_w: float = param(0.01, "link width", unit="m", lo=0, hi=100.0, lo_open=True)
+    link_t: float = param(0.6e-3, "link thickness", unit="m", lo=0, hi=1.0, lo_open=True)
+    nx: int = param(20, "Miura panels across the 2-D cut (out of plane)", lo=1, hi=200)
+    n_links: int = param(80, "links of the stack", lo=1, hi=100_000)
     clearance: float = param(0.01, "minimum gap between a plate end and the triangle sides",
-                             unit="m", lo=0)
+                             unit="m", lo=0, hi=100.0)
     cell_model: str = param("fem", "plate inertance from the unit-cell FEM or the formula",
                             choices=("fem", "formula"))
     member_c: float = param(0.0, "triangle member det A (0: match the plates' anisotropy)",
                             lo=0, hi=1, hi_open=True)
-    frequency: float = param(300.0, "frequency", unit="Hz", lo=0, lo_open=True)
+    frequency: float = param(300.0, "frequency", unit="Hz", lo=0, hi=1e6, lo_open=True)
     incidence: float = param(_D(45.0), "beam incidence from the vertical", angle=True, lo=-80,
                              hi=80)
-    waist: float = param(1.5, "Gaussian beam waist radius", unit="m", lo=0, lo_open=True)
+    waist: float = param(1.5, "Gaussian beam waist radius", unit="m", lo=0, hi=100.0, lo_open=True)
     margin_x: float = param(1.9, "physical box beyond the cloak base, each side", unit="m",
-                            lo=0, lo_open=True)
-    margin_y: float = param(1.9, "physical box above the cloak top", unit="m", lo=0,
+                            lo=0, hi=100.0, lo_open=True)
+    margin_y: float = param(1.9, "physical box above the cloak top", unit="m", lo=0, hi=100.0,
                             lo_open=True)
     obs_gap: float = param(0.2, "observation region starts this far above the cloak top",
-                           unit="m", lo=0)
-    ppw: float = param(10.0, "mesh points per wavelength in air (lambda / h)", lo=4)
-    h_plate: float = param(0.025, "element size along the plates", unit="m", lo=0, lo_open=True)
-    pml_wavelengths: float = param(0.5, "PML thickness in wavelengths", lo=0, lo_open=True)
-    obs_step: float = param(0.05, "spacing of the observation points", unit="m", lo=0,
+                           unit="m", lo=0, hi=100.0)
+    ppw: float = param(10.0, "mesh points per wavelength in air (lambda / h)", lo=4, hi=1000.0)
+    h_plate: float = param(0.025, "element size along the plates", unit="m", lo=0, hi=100.0,
+                           lo_open=True)
+    pml_wavelengths: float = param(0.5, "PML thickness in wavelengths", lo=0, hi=100.0,
+                                   lo_open=True)
+    obs_step: float = param(0.05, "spacing of the observation points", unit="m", lo=0, hi=100.0,
                             lo_open=True)
 
     def spec(self, **kw) -> CloakSpec:
@@ -181,14 +184,15 @@ class CloakParams(_Geometry):
     models: tuple[str, ...] = param(PLATE_MODELS, "cloak models to solve", choices=None)
     default_model: str = param("impedance", "model reported as s_cloak", choices=PLATE_MODELS)
     literal_h_plate: float = param(0.008, "element size along plates with literal slits",
-                                   unit="m", lo=0, lo_open=True)
+                                   unit="m", lo=0, hi=100.0, lo_open=True)
     scan_hole_diameters: tuple[float, ...] = param((8e-3, 12e-3, 16e-3, 20e-3, 25e-3),
                                                    "design scan: hole diameters", unit="m",
-                                                   lo=0, lo_open=True)
+                                                   lo=0, hi=100.0, lo_open=True)
     scan_members: tuple[float, ...] = param((0.3, 0.35, 0.45, 0.5),
                                             "design scan: triangle members c (8 mm holes)",
                                             lo=0, hi=1, lo_open=True, hi_open=True)
     grid_step: float = param(0.05, "spacing of the field grids in the figure", unit="m", lo=0,
+                             hi=100.0,
                              lo_open=True)
 
     def __post_init__(self) -> None:
@@ -334,20 +338,22 @@ class Cloak(Pipeline):
 # ------------------------------------------------------------------------ bandwidth
 @dataclass(frozen=True)
 class BandwidthParams(_Geometry):
-    f_min: float = param(200.0, "lowest frequency", unit="Hz", lo=0, lo_open=True)
-    f_max: float = param(400.0, "highest frequency", unit="Hz", lo=0, lo_open=True)
-    n_frequencies: int = param(21, "frequencies", lo=2)
+    f_min: float = param(200.0, "lowest frequency", unit="Hz", lo=0, hi=1e6, lo_open=True)
+    f_max: float = param(400.0, "highest frequency", unit="Hz", lo=0, hi=1e6, lo_open=True)
+    n_frequencies: int = param(21, "frequencies", lo=2, hi=10_000)
     incidence_min: float = param(_D(30.0), "smallest incidence", angle=True, lo=-80, hi=80)
     incidence_max: float = param(_D(60.0), "largest incidence", angle=True, lo=-80, hi=80)
-    n_incidence: int = param(7, "incidence angles", lo=1)
+    n_incidence: int = param(7, "incidence angles", lo=1, hi=1000)
     model: str = param("impedance", "cloak model", choices=PLATE_MODELS)
     works_ratio: float = param(0.6, "the cloak 'works' where s_cloak / s_object <= this", lo=0,
+                               hi=1e3,
                                lo_open=True)
     sweep_method: str = param("auto", "frequency-sweep solver (acoustics.sweep)",
                               choices=SWEEP_METHODS)
     sweep_rtol: float = param(1e-6, "relative residual of the recycled sweep solves", lo=0,
                               hi=1e-2, lo_open=True)
-    sweep_workers: int = param(2, "threads for the sweep's factorisations (2-core target)", lo=1)
+    sweep_workers: int = param(2, "threads for the sweep's factorisations (2-core target)", lo=1,
+                               hi=256)
 
     def __post_init__(self) -> None:
         if self.f_max <= self.f_min:
@@ -486,6 +492,7 @@ class DeploymentParams(_Geometry):
     model: str = param("impedance", "plate model", choices=("impedance", "impedance_slit",
                                                             "rigid"))
     works_ratio: float = param(0.6, "the cloak 'works' where s_cloak / s_object <= this", lo=0,
+                               hi=1e3,
                                lo_open=True)
 
 

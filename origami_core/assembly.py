@@ -20,13 +20,13 @@ __all__ = ["AssemblyParams"]
 
 @dataclass(frozen=True)
 class AssemblyParams:
-    a: float = param(0.04, "Miura panel side a", unit="m", lo=0.0, lo_open=True)
-    b: float = param(0.04, "Miura panel side b", unit="m", lo=0.0, lo_open=True)
+    a: float = param(0.04, "Miura panel side a", unit="m", lo=0.0, hi=100.0, lo_open=True)
+    b: float = param(0.04, "Miura panel side b", unit="m", lo=0.0, hi=100.0, lo_open=True)
     gamma: float = param(np.deg2rad(60), "sector angle", angle=True, lo=0, hi=90,
                          lo_open=True, hi_open=True)
-    d: float = param(0.02, "link length = sheet spacing", unit="m", lo=0.0, lo_open=True)
-    w: float = param(0.01, "link width", unit="m", lo=0.0, lo_open=True)
-    t: float = param(0.6e-3, "link thickness t2", unit="m", lo=0.0, lo_open=True)
+    d: float = param(0.02, "link length = sheet spacing", unit="m", lo=0.0, hi=100.0, lo_open=True)
+    w: float = param(0.01, "link width", unit="m", lo=0.0, hi=100.0, lo_open=True)
+    t: float = param(0.6e-3, "link thickness t2", unit="m", lo=0.0, hi=1.0, lo_open=True)
 
     def cell(self) -> MiuraCell:
         """The Miura cell of this design."""

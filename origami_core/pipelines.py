@@ -26,16 +26,16 @@ class KinematicsParams(AssemblyParams):
     eta_paths: tuple[float, ...] = param(tuple(np.deg2rad(np.arange(0, 181, 15)).tolist()),
                                          "eta of the beta-theta curves", angle=True,
                                          lo=0, hi=180)
-    n_theta: int = param(91, "fold angles on each path", lo=2)
-    n_eta: int = param(181, "eta samples of the maps", lo=2)
-    n_d: int = param(50, "d/a samples of the maps", lo=2)
-    d_over_a_max: float = param(2.0, "largest d/a of the maps", lo=0.0, lo_open=True)
-    n_gamma: int = param(45, "gamma samples of the design-space map", lo=2)
+    n_theta: int = param(91, "fold angles on each path", lo=2, hi=10_001)
+    n_eta: int = param(181, "eta samples of the maps", lo=2, hi=3601)
+    n_d: int = param(50, "d/a samples of the maps", lo=2, hi=1000)
+    d_over_a_max: float = param(2.0, "largest d/a of the maps", lo=0.0, hi=100.0, lo_open=True)
+    n_gamma: int = param(45, "gamma samples of the design-space map", lo=2, hi=1000)
     design_d_ratios: tuple[float, ...] = param((0.5, 1.0, 2.0), "d/a of the design-space maps",
-                                               lo=0.0, lo_open=True)
-    block_m: int = param(4, "cells along x of the packing block", lo=1)
-    block_n: int = param(3, "cells along y of the packing block", lo=1)
-    block_layers: int = param(2, "layers of the packing block", lo=2)
+                                               lo=0.0, hi=100.0, lo_open=True)
+    block_m: int = param(4, "cells along x of the packing block", lo=1, hi=100)
+    block_n: int = param(3, "cells along y of the packing block", lo=1, hi=100)
+    block_layers: int = param(2, "layers of the packing block", lo=2, hi=100)
 
 
 def design_fraction(a: float, b: float, gamma: np.ndarray, eta: np.ndarray, d: float

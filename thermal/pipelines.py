@@ -33,38 +33,39 @@ _CONDUCTIVITY_MODELS = ("constant", *CONDUCTIVITIES)
 class ShieldParams:
     """Design, materials and boundary conditions shared by both heat-shield pipelines."""
 
-    nx: int = param(12, "triangle base width in panels (Sheet.triangle)", lo=2)
-    ny: int = param(9, "triangle height in panel rows (Sheet.triangle)", lo=2)
+    nx: int = param(12, "triangle base width in panels (Sheet.triangle)", lo=2, hi=200)
+    ny: int = param(9, "triangle height in panel rows (Sheet.triangle)", lo=2, hi=200)
     gamma: float = param(np.deg2rad(60.0), "Miura sector angle", angle=True, lo=0, hi=90,
                          lo_open=True, hi_open=True)
     area: float = param(249.75, "area of one layer; the cell (a = b) is scaled to give it",
-                        unit="m^2", lo=0.0, lo_open=True)
-    link_length: float = param(0.4, "link length d = layer spacing", unit="m", lo=0.0,
+                        unit="m^2", lo=0.0, hi=1e4, lo_open=True)
+    link_length: float = param(0.4, "link length d = layer spacing", unit="m", lo=0.0, hi=100.0,
                                lo_open=True)
-    link_width: float = param(0.5, "link width w", unit="m", lo=0.0, lo_open=True)
-    link_thickness: float = param(1e-3, "link thickness t", unit="m", lo=0.0, lo_open=True)
-    T_hot: float = param(383.0, "hot (sun) side temperature T1", unit="K", lo=0.0, lo_open=True)
-    T_cold: float = param(36.0, "cold (instrument) side temperature T2", unit="K", lo=0.0)
+    link_width: float = param(0.5, "link width w", unit="m", lo=0.0, hi=100.0, lo_open=True)
+    link_thickness: float = param(1e-3, "link thickness t", unit="m", lo=0.0, hi=1.0, lo_open=True)
+    T_hot: float = param(383.0, "hot (sun) side temperature T1", unit="K", lo=0.0, hi=1e5,
+                         lo_open=True)
+    T_cold: float = param(36.0, "cold (instrument) side temperature T2", unit="K", lo=0.0, hi=1e5)
     emissivity: float = param(0.05, "emissivity of the sheets (paper: aluminium)", lo=0.0,
                               hi=1.0, lo_open=True)
     conductivity: float = param(237.0, "conductivity of the links (paper: aluminium)",
-                                unit="W/m/K", lo=0.0)
+                                unit="W/m/K", lo=0.0, hi=1e4)
     sigma: float = param(5.7e-8, "Stefan-Boltzmann constant of Eq. Thermal_R (the paper's "
                          "rounded value; the coupled models use CODATA 5.670374419e-8)",
-                         unit="W/m^2/K^4", lo=0.0, lo_open=True)
+                         unit="W/m^2/K^4", lo=0.0, hi=1e-6, lo_open=True)
     emissivity_model: str = param("hagen-rubens", "eps(T) of the coupled model",
                                   choices=("constant", "hagen-rubens"))
     emissivity_exponent: float = param(0.5, "eps ~ T^exponent (Hagen-Rubens: 0.5)", lo=0.0,
                                        hi=4.0)
     emissivity_T_ref: float = param(300.0, "temperature at which eps = emissivity", unit="K",
-                                    lo=0.0, lo_open=True)
+                                    lo=0.0, hi=1e5, lo_open=True)
     conductivity_model: str = param("al1100", "k(T) of the coupled model (NIST fits)",
                                     choices=_CONDUCTIVITY_MODELS)
     h_contact: float = param(100.0, "contact conductance of a collapsed gap (inf: merge)",
-                             unit="W/m^2/K", lo=0.0, lo_open=True)
+                             unit="W/m^2/K", lo=0.0, hi=1e12, lo_open=True, allow_inf=True)
     hot_side: str = param("bottom", "which outer layer faces the sun", choices=("bottom", "top"))
     T_env: float = param(T_SPACE, "temperature of space seen through the rims", unit="K",
-                         lo=0.0)
+                         lo=0.0, hi=1e5)
 
     def __post_init__(self) -> None:
         if self.T_cold >= self.T_hot:
@@ -101,19 +102,19 @@ class ShieldParams:
 class HeatShieldParams(ShieldParams):
     n_layers: int = param(7, "layers of the shield", lo=2, hi=200)
     swayed_gaps: int = param(2, "top gaps collapsed by the 90 deg sway in the swayed state",
-                             lo=0)
+                             lo=0, hi=198)
     swayed_beta: float = param(0.0, "link angle of a swayed gap (0 or 180 deg: lying flat)",
                                angle=True, choices=(0.0, 180.0))
     plate_model: str = param("monte-carlo", "view factor of the finite-plate model",
                              choices=PLATE_MODELS)
-    mc_rays: int = param(200_000, "rays of the Monte Carlo view factor", lo=1000)
+    mc_rays: int = param(200_000, "rays of the Monte Carlo view factor", lo=1000, hi=100_000_000)
     emissivity_outer: float = param(1.0, "emissivity of the cold layer's outer face (passive "
                                     "radiator variant)", lo=0.0, hi=1.0, lo_open=True)
     h_sweep_min: float = param(1e-3, "smallest h_c of the contact sweep", unit="W/m^2/K",
-                               lo=0.0, lo_open=True)
+                               lo=0.0, hi=1e12, lo_open=True)
     h_sweep_max: float = param(1e6, "largest h_c of the contact sweep", unit="W/m^2/K",
-                               lo=0.0, lo_open=True)
-    n_h_sweep: int = param(37, "points of the contact sweep", lo=2)
+                               lo=0.0, hi=1e12, lo_open=True)
+    n_h_sweep: int = param(37, "points of the contact sweep", lo=2, hi=10_000)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -132,7 +133,8 @@ class TradeParams(ShieldParams):
     N_max: int = param(20, "most layers of the trade", lo=2, hi=200)
     n_max: int = param(100, "most links per gap of the trade", lo=0, hi=10_000)
     sway_design: int = param(7, "design whose every sway state is solved", lo=2, hi=12)
-    n_marks: tuple[int, ...] = param((3, 12, 48), "link counts reported in the summary", lo=0)
+    n_marks: tuple[int, ...] = param((3, 12, 48), "link counts reported in the summary", lo=0,
+                                     hi=10_000)
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -24,9 +24,9 @@ PAPER_K_MAX = 1.1e5  # N/m, "the highest K_xy among all polar plots"
 
 @dataclass(frozen=True)
 class StiffnessParams(AssemblyParams):
-    t1: float = param(0.8e-3, "sheet thickness", unit="m", lo=0.0, lo_open=True)
-    E1: float = param(1.5e9, "sheet Young's modulus", unit="Pa", lo=0.0, lo_open=True)
-    E2: float = param(4.0e9, "link Young's modulus", unit="Pa", lo=0.0, lo_open=True)
+    t1: float = param(0.8e-3, "sheet thickness", unit="m", lo=0.0, hi=1.0, lo_open=True)
+    E1: float = param(1.5e9, "sheet Young's modulus", unit="Pa", lo=0.0, hi=1e13, lo_open=True)
+    E2: float = param(4.0e9, "link Young's modulus", unit="Pa", lo=0.0, hi=1e13, lo_open=True)
     nu: float = param(0.3, "Poisson's ratio of both materials", lo=-1.0, hi=0.5,
                       lo_open=True, hi_open=True)
     theta: float = param(np.deg2rad(45.0), "fold angle of the locked deployed state",
@@ -35,11 +35,11 @@ class StiffnessParams(AssemblyParams):
                           choices=("axis", "edge", "corner", "clamped"))
     locks: str = param("a_line", "locked bottom creases",
                        choices=("a_line", "mixed_j1", "mixed_j2", "all", "none"))
-    lock_factor: float = param(1e6, "K_F multiplier of locked creases", lo=1.0)
+    lock_factor: float = param(1e6, "K_F multiplier of locked creases", lo=1.0, hi=1e12)
     u1: float = param(1 / 3, "panel-local u of the first link on a panel", lo=0.0, hi=1.0)
     u2: float = param(2 / 3, "panel-local u of the second link on a panel", lo=0.0, hi=1.0)
     v: float = param(0.5, "panel-local v of the links", lo=0.0, hi=1.0)
-    n_eta: int = param(181, "eta samples over [0, 180] deg", lo=3)
+    n_eta: int = param(181, "eta samples over [0, 180] deg", lo=3, hi=3601)
     polar_eta: tuple[float, ...] = param(
         tuple(np.deg2rad([30.0, 56.0, 90.0, 120.0, 150.0]).tolist()),
         "eta of the polar plots (the computed eta* is added)", angle=True, lo=0, hi=180)
@@ -54,18 +54,19 @@ class StiffnessParams(AssemblyParams):
         "fold angles of the sensitivity study", angle=True, lo=0, hi=90, lo_open=True,
         hi_open=True)
     sens_lock_factor: tuple[float, ...] = param((1e2, 1e3, 1e4, 1e6, 1e8),
-                                                "lock factors of the sensitivity study", lo=1.0)
+                                                "lock factors of the sensitivity study", lo=1.0,
+                                                hi=1e12)
     sens_u1: tuple[float, ...] = param((0.25, 1 / 3), "u1 (u2 = 1 - u1) of the sensitivity study",
                                        lo=0.0, hi=0.5)
     scale_factors: tuple[float, ...] = param((0.5, 0.75, 1.0, 1.5),
                                              "factors on d, w, t for the K* exponents",
-                                             lo=0.0, lo_open=True)
+                                             lo=0.0, hi=100.0, lo_open=True)
     sensitivity: bool = param(True, "run the sensitivity and scaling studies")
     sheet_bending_factor: float = param(1.0, "multiplier of the sheets' K_B (1: Eq. "
-                                        "FBStiffness)", lo=0.0, lo_open=True)
+                                        "FBStiffness)", lo=0.0, hi=1e6, lo_open=True)
     sens_sheet_bending: tuple[float, ...] = param(
         (10.0, 1000.0), "sheet K_B multipliers of the sensitivity study (the largest also "
-        "gets the d, w, t exponents)", lo=0.0, lo_open=True)
+        "gets the d, w, t exponents)", lo=0.0, hi=1e6, lo_open=True)
 
 
 class Stiffness(Pipeline):
@@ -281,19 +282,20 @@ class Stiffness(Pipeline):
 
 @dataclass(frozen=True)
 class FoldingPathsParams(AssemblyParams):
-    t1: float = param(0.8e-3, "sheet thickness", unit="m", lo=0.0, lo_open=True)
-    E1: float = param(1.5e9, "sheet Young's modulus E0 of the sheets", unit="Pa", lo=0.0,
+    t1: float = param(0.8e-3, "sheet thickness", unit="m", lo=0.0, hi=1.0, lo_open=True)
+    E1: float = param(1.5e9, "sheet Young's modulus E0 of the sheets", unit="Pa", lo=0.0, hi=1e13,
                       lo_open=True)
-    E2: float = param(4.0e9, "link Young's modulus", unit="Pa", lo=0.0, lo_open=True)
+    E2: float = param(4.0e9, "link Young's modulus", unit="Pa", lo=0.0, hi=1e13, lo_open=True)
     nu: float = param(0.3, "Poisson's ratio", lo=-1.0, hi=0.5, lo_open=True, hi_open=True)
     etas: tuple[float, ...] = param(tuple(np.deg2rad([60.0, 120.0, 90.0]).tolist()),
                                     "link orientations of the paths", angle=True, lo=0, hi=180)
     E_factors: tuple[float, ...] = param((0.5, 0.8, 1.0, 1.5, 2.0),
-                                         "E/E0 of the eta = 90 deg study", lo=0.0, lo_open=True)
+                                         "E/E0 of the eta = 90 deg study", lo=0.0, hi=100.0,
+                                         lo_open=True)
     E_scaled: str = param("sheets", "which modulus the E study scales",
                           choices=("sheets", "links", "both"))
-    n_steps: int = param(200, "MGDCM increments per path", lo=1)
-    lam0: float = param(0.2, "initial load factor (paper: 0.2)", lo=0.0, lo_open=True)
+    n_steps: int = param(200, "MGDCM increments per path", lo=1, hi=100_000)
+    lam0: float = param(0.2, "initial load factor (paper: 0.2)", lo=0.0, hi=1e3, lo_open=True)
     theta_max: float = param(np.deg2rad(70.0), "stop a path at this fold angle", angle=True,
                              lo=0, hi=90, lo_open=True)
     theta0: float = param(np.deg2rad(2.0), "stress-free pre-fold of the start state (0: flat)",
@@ -304,12 +306,12 @@ class FoldingPathsParams(AssemblyParams):
     beta0_90: float = param(np.deg2rad(88.0), "start of the eta = 90 deg paths: the flat "
                             "sway state at this link angle (exact and stress-free)",
                             angle=True, lo=0, hi=90, lo_open=True, hi_open=True)
-    lam0_90: float = param(0.05, "initial load factor of the eta = 90 deg paths", lo=0.0,
+    lam0_90: float = param(0.05, "initial load factor of the eta = 90 deg paths", lo=0.0, hi=1e3,
                            lo_open=True)
-    n_steps_90: int = param(600, "MGDCM increments of the eta = 90 deg paths", lo=1)
+    n_steps_90: int = param(600, "MGDCM increments of the eta = 90 deg paths", lo=1, hi=100_000)
     sens_sheet_bending: float = param(10.0, "the eta != 90 deg paths again with the sheets' "
                                       "K_B x this factor (a sensitivity check; 1: skip)",
-                                      lo=1.0)
+                                      lo=1.0, hi=1e6)
 
 
 class FoldingPaths(Pipeline):
