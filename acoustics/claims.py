@@ -1,88 +1,127 @@
-"""Claims of the acoustic-cloak section (and beyond it), for ``spaced-origami reproduce``."""
+"""Claims of the acoustic-cloak section (and beyond it), for ``spaced-origami reproduce``.
+
+The plate tilt (23.1 deg), spacing (5 cm), hole size and the 80 links are inputs
+of the case files, not claims.  The design study's tuned point is
+:class:`Reported`, never claimed: it is scored out of sample instead.
+"""
 
 from __future__ import annotations
 
-from origami_core.claims import Claim
+from origami_core.claims import Claim, Reported
 
 __all__ = ["CLAIMS"]
 
-_SEC = "Sec. 5.1 'Meter-scale acoustic cloak'"
+_SEC = "Sec. Meter-scale acoustic cloak"
+_Q_PACK = (r"The folded and deployed states of the origami cloak are shown in "
+           r"Fig.~\ref{fig:Application}(a), and the packing ratio is 35.")
+_Q_PERFECT = (r"After we cover the object with the cloak, a near perfect reflection appears "
+              r"again with reflected waves appearing near identical to the pure ground case.")
+_Q_BAND = (r"We set the frequency to $f_0=$ 300 Hz in this example, but the cloak works well "
+           r"within a $f_0/3=$ 100 Hz bandwidth.")
+_Q_DEPLOY = (r"The acoustic cloak only has cloaking effects when the origami structure is fully "
+             r"deployed.")
+_HOLES = ('default_model = "impedance" (acoustic_cloak): the 8 mm circular holes as a '
+          "transfer impedance on each plate; in the paper's 2-D model the holes would be "
+          "slits")
+_WORKS = "works_ratio = 0.6 ({case}): the cloak 'works' where s_cloak / s_object <= 0.6"
+_OOS = ("scored out of sample: over 250..350 Hz x 35..55 deg (f0 +- 50 Hz, the optimiser saw "
+        "280..320 x 40..50 and 300 Hz / 45 deg) and against the fixed paper-geometry object")
 
-CLAIMS: list[Claim] = [
-    Claim(id="acoustics.plate_tilt", text="the nine plates are tilted 23.1 deg to the ground",
-          where=_SEC, case="acoustic_cloak", key="plate_tilt_deg", paper_value=23.1,
-          abs_tol=0.01, unit="deg", figure="geometry.png", paper_figure="Fig. Application (a)"),
-    Claim(id="acoustics.plate_spacing", text="the plates are evenly spaced at d = 5 cm",
-          where=_SEC, case="acoustic_cloak", key="plate_spacing_m", paper_value=0.05,
-          abs_tol=1e-6, unit="m", figure="geometry.png", paper_figure="Fig. Application (a)"),
-    Claim(id="acoustics.n_links", text="the nine perforated plates are joined by 80 links",
-          where=_SEC, case="acoustic_cloak", key="n_links", paper_value=80, unit="links"),
+CLAIMS: list[Claim | Reported] = [
     Claim(id="acoustics.packing_ratio", text="the origami cloak has a packing ratio of 35",
-          where=_SEC, case="acoustic_cloak", key="packing_ratio", paper_value=35.0,
-          rel_tol=0.1, reproducible=False,
+          where=_SEC + ", Fig. Application(a)", case="acoustic_cloak", key="packing_ratio",
+          paper_value=35.0, printed="35", quote=_Q_PACK, abs_tol=0.5,
+          tol_basis="printed as an integer: +-0.5",
           reason="with eta = gamma = 60 deg the links stay vertical, so the stack height "
-                 "barely changes; the circumscribed-cuboid ratio (theta 0 vs 85 deg) of the "
-                 "derived nine-plate stack is 10.0, bounded by 1/cos(85 deg) = 11.5 for any "
-                 "gamma (PAPER_NOTES); the supplement's parameters are not available",
-          figure="geometry.png", paper_figure="Fig. Application (a)"),
+                 "barely changes: the circumscribed-cuboid ratio (theta 0 vs 85 deg) of the "
+                 "derived nine-plate stack is {packing_ratio:.1f}, bounded by 1/cos(85 deg) = "
+                 "11.5 for any gamma; the supplement's parameters are not available",
+          figure="geometry.png", paper_figure="Fig. Application(a)"),
     Claim(id="acoustics.cloak_near_perfect",
           text="covered by the cloak, the object gives a near perfect ground reflection",
-          where=_SEC, case="acoustic_cloak", key="ratio_cloak_object", paper_value=0.0,
-          abs_tol=0.3, reproducible=False,
-          reason="rigid plates can only raise the bulk modulus (1.06 kappa0) while the map "
-                 "asks for 0.39 kappa0: the anisotropy-matched plate medium is 2.9 times too "
-                 "heavy and too stiff; the transfer-impedance plate cloak gives s_cloak / "
-                 "s_object = 0.48 (homogenised 0.59); the ideal medium gives 2e-4; the best "
-                 "design of the cloak_design study gives 0.296 at 300 Hz (0.26..0.61 over "
-                 "280..320 Hz x 40..50 deg)",
-          figure="fields.png", paper_figure="Fig. Application (b)"),
+          where=_SEC + ", Fig. Application(b)", case="acoustic_cloak",
+          key="ratio_cloak_object", kind="reading", paper_value="near perfect reflection",
+          printed="a near perfect reflection appears again", quote=_Q_PERFECT, expected=0.0,
+          abs_tol=0.1,
+          tol_basis="'near perfect' / 'near identical' read as a residual scattering at most "
+                    "a tenth of the bare object's (s_cloak / s_object <= 0.1)",
+          reading=_HOLES,
+          others=(("2-D slits of 8 mm", "ratio_impedance_slit"),
+                  ("homogenised plates", "ratio_homogenised"), ("rigid plates", "ratio_rigid"),
+                  ("ideal transformation medium", "ratio_ideal")),
+          reason="rigid plates can only raise the bulk modulus ({kappa_plates:.2f} kappa0) while "
+                 "the map asks for {required_kappa_ratio:.2f} kappa0: the plate medium is "
+                 "{impedance_ratio:.1f} times mismatched in impedance; the transfer-impedance "
+                 "cloak gives {ratio_cloak_object:.2f}, the ideal medium {ratio_ideal:.1e}",
+          figure="fields.png", paper_figure="Fig. Application(b)"),
     Claim(id="acoustics.ideal_medium",
           text="the exact transformation medium of the linear map cancels the object's "
                "scattering (s_ideal ~ 0)", where="new", case="acoustic_cloak",
-          key="s_ideal", beyond_paper=True, expected=0.0, abs_tol=0.01,
+          key="s_ideal", kind="check", expected=0.0, abs_tol=0.01,
+          tol_basis="1 % of the bare object's s (about 1.3), the mesh's discretisation level",
           figure="fields.png"),
     Claim(id="acoustics.hole_inertance",
           text="unit-cell FEM inertance of the 8 mm holes at 5 cm in 3 mm plates agrees with "
                "Fok's end-correction formula (0.4174 m)", where="new",
-          case="acoustic_cloak", key="ell_hole_fem_m", beyond_paper=True, expected=0.41737,
-          rel_tol=0.02, unit="m"),
+          case="acoustic_cloak", key="ell_hole_fem_m", kind="check", expected=0.41737,
+          rel_tol=0.02, unit="m", tol_basis="2 %: the formula's stated accuracy"),
     Claim(id="acoustics.bandwidth",
           text="the cloak works well within a f0/3 = 100 Hz bandwidth around 300 Hz",
-          where=_SEC, case="cloak_bandwidth", key="band_width_hz", paper_value=100.0,
-          rel_tol=0.25, unit="Hz", reproducible=False,
-          reason="the plate cloak never works 'well' (s_cloak / s_object >= 0.41 over 200..400 "
-                 "Hz, 30..60 deg); band_width_hz is the contiguous band at 45 deg around "
-                 "300 Hz where the ratio stays <= 0.6 (200..313 Hz), a looser criterion",
-          figure="bandwidth.png"),
+          where=_SEC, case="cloak_bandwidth", key="band_width_hz", kind="reading",
+          paper_value=100.0, printed="100 Hz", quote=_Q_BAND, abs_tol=0.5, unit="Hz",
+          tol_basis="printed to the hertz: +-0.5 Hz", reading=_WORKS.format(case="cloak_bandwidth"),
+          others=(("works_ratio 0.3", "band_width_hz_by_ratio/0.3"),
+                  ("works_ratio 0.5", "band_width_hz_by_ratio/0.5"),
+                  ("works_ratio 0.8", "band_width_hz_by_ratio/0.8")),
+          reason="the plate cloak never works 'well' (s_cloak / s_object >= {ratio_min:.2f} over "
+                 "{frequencies_hz/0:.0f}..{frequencies_hz/-1:.0f} Hz, 30..60 deg); the "
+                 "contiguous band at 45 deg around 300 Hz with ratio <= {works_ratio} is "
+                 "{band_low_hz:.0f}..{band_high_hz:.0f} Hz",
+          figure="bandwidth.png", paper_figure="Fig. Application(b)"),
     Claim(id="acoustics.deployed_only",
           text="the cloak only has cloaking effects when fully deployed",
-          where=_SEC, case="cloak_deployment", key="theta_works_max_deg", paper_value=0.0,
-          abs_tol=2.5, unit="deg", reproducible=False,
-          reason="s_cloak / s_object rises smoothly with the fold angle (0.50 deployed, 1.05 "
-                 "at 85 deg); it stays <= 0.6 up to theta = 20 deg: partial deployment still "
-                 "cloaks partly",
-          figure="deployment.png"),
-    Claim(id="acoustics.design_target",
-          text="some design freedom (Miura panel length, hole size and pitch, triangle member, "
-               "plate thickness) brings the realisable (transfer-impedance) cloak to s_cloak <= "
-               "0.3 s_object at 300 Hz, 45 deg (issue target)", where="new",
-          case="cloak_design", key="best_ratio", beyond_paper=True, expected=0.0, abs_tol=0.3,
-          reason="reached at the design point only, by 1.5 %: 0.2956 at ppw 10 (0.2939 at ppw "
-                 "18) with 2.5 cm Miura panels, 5 mm end clearance and 2.5 mm plates with the "
-                 "paper's 8 mm holes at 5 cm, matched member (object H1 0.728 m vs 0.754 m); "
-                 "the combined search (158 designs, cloak_design_search) finds the same "
-                 "valley floor 0.2956; over 280..320 Hz x 40..50 deg the design gives "
-                 "0.26..0.61",
+          where=_SEC, case="cloak_deployment", key="theta_works_max_deg", kind="reading",
+          paper_value="only has cloaking effects when the origami structure is fully deployed",
+          printed="only has cloaking effects when the origami structure is fully deployed",
+          quote=_Q_DEPLOY, expected=0.0, abs_tol=2.5, unit="deg",
+          tol_basis="half the case's smallest fold-angle step (5 deg)",
+          reading=_WORKS.format(case="cloak_deployment"),
+          others=(("any benefit (ratio < 1)", "theta_helps_max_deg"),),
+          reason="s_cloak / s_object rises smoothly with the fold angle ({ratio/0:.2f} deployed, "
+                 "{ratio/-1:.2f} at {theta_deg/-1:.0f} deg); it stays <= {works_ratio} up to "
+                 "theta = {theta_works_max_deg:.0f} deg: partial deployment still cloaks partly",
+          figure="deployment.png", paper_figure="Fig. Application(b)"),
+    Claim(id="acoustics.design_oos_worst",
+          text="a realisable (transfer-impedance) design keeps s_cloak <= 0.3 s_object of the "
+               "paper-geometry object over the whole band (worst case; the issue's target), "
+               "for the design tuned at 300 Hz / 45 deg; " + _OOS, where="new",
+          case="cloak_design", key="best_oos_worst_vs_paper_object", kind="beyond",
+          expected=0.0, abs_tol=0.3, tol_basis="the target 0.3 itself",
+          reason="worst {best_oos_worst_vs_paper_object:.2f}, mean "
+                 "{best_oos_mean_vs_paper_object:.2f} against the paper-geometry object "
+                 "(against its own object worst {best_oos_worst:.2f}, mean {best_oos_mean:.2f}) "
+                 "over {oos_frequencies_hz} Hz x {oos_incidences_deg} deg: tuned to one point, "
+                 "the inertance valley is narrow",
           figure="candidates.png"),
-    Claim(id="acoustics.design_target_band",
-          text="a realisable (transfer-impedance) design keeps s_cloak <= 0.3 s_object over "
-               "280..320 Hz x 40..50 deg (robust version of the issue target)", where="new",
-          case="cloak_design", key="robust_best_worst", beyond_paper=True, expected=0.0,
-          abs_tol=0.3, reproducible=False,
-          reason="the lowest worst case of the combined search (grid + Nelder-Mead on the worst "
-                 "case) is 0.420 (1 mm plates, 6 mm holes at 4 cm, matched member; mean 0.367; "
-                 "object H1 0.60 m = 0.79 of the paper's); thinner plates lower the impedance "
-                 "mismatch (2.43 vs 2.91) but only by raising c, i.e. shrinking the object; "
+    Claim(id="acoustics.design_robust_oos_worst",
+          text="the same for the most robust design (lowest worst case over 280..320 Hz x "
+               "40..50 deg); " + _OOS, where="new", case="cloak_design",
+          key="robust_best_oos_worst_vs_paper_object", kind="beyond", expected=0.0,
+          abs_tol=0.3, tol_basis="the target 0.3 itself",
+          reason="worst {robust_best_oos_worst_vs_paper_object:.2f}, mean "
+                 "{robust_best_oos_mean_vs_paper_object:.2f} against the paper-geometry object; "
                  "rigid plates cannot give the bulk modulus c kappa0 < kappa0 the map asks for",
           figure="candidates.png"),
+    Reported(id="acoustics.design_tuned_point",
+             text="the design study's best design at the point it was optimised for (300 Hz, "
+                  "45 deg), against its own (smaller) object: an optimiser output",
+             case="cloak_design", key="best_ratio", figure="candidates.png"),
+    Reported(id="acoustics.design_tuned_point_paper_object",
+             text="the same design at 300 Hz / 45 deg against the paper-geometry object",
+             case="cloak_design", key="best_ratio_vs_paper_object", figure="candidates.png"),
+    Reported(id="acoustics.design_tuned_object_height",
+             text="object height H1 of that design", case="cloak_design",
+             key="best_object_height_m", unit="m"),
+    Reported(id="acoustics.paper_object_height", text="object height H1 of the paper geometry",
+             case="cloak_design", key="reference_object_height_m", unit="m"),
 ]

@@ -1,4 +1,4 @@
-"""The kinematics pipeline: rigid folding paths, classification, packing (issue: core)."""
+"""The kinematics pipeline: rigid folding paths, classification, packing, design space."""
 
 from __future__ import annotations
 
@@ -33,6 +33,10 @@ class KinematicsParams(AssemblyParams):
     n_gamma: int = param(45, "gamma samples of the design-space map", lo=2, hi=1000)
     design_d_ratios: tuple[float, ...] = param((0.5, 1.0, 2.0), "d/a of the design-space maps",
                                                lo=0.0, hi=100.0, lo_open=True)
+    design_gamma_bounds: tuple[float, ...] = param(
+        tuple(np.deg2rad([0.0, 90.0, 30.0, 90.0, 40.0, 80.0]).tolist()),
+        "(lo, hi) pairs of stated gamma ranges for the design fractions (the paper does not "
+        "state its range)", angle=True, lo=0, hi=90)
     block_m: int = param(4, "cells along x of the packing block", lo=1, hi=100)
     block_n: int = param(3, "cells along y of the packing block", lo=1, hi=100)
     block_layers: int = param(2, "layers of the packing block", lo=2, hi=100)
@@ -138,6 +142,17 @@ class Kinematics(Pipeline):
         gam = np.linspace(np.deg2rad(2), np.deg2rad(88), n_gamma)
         ff, frac = zip(*(design_fraction(p.a, p.b, gam, eta, r * p.a)
                          for r in p.design_d_ratios), strict=True)
+        if len(p.design_gamma_bounds) % 2:
+            raise ValueError(f"design_gamma_bounds_deg has {len(p.design_gamma_bounds)} "
+                             "entries: give (lo, hi) pairs")
+        ranged = {}  # the fraction over each stated gamma range (midpoint samples of gamma)
+        for g1, g2 in zip(p.design_gamma_bounds[::2], p.design_gamma_bounds[1::2],
+                          strict=True):
+            gm = g1 + (np.arange(n_gamma) + 0.5) * (g2 - g1) / n_gamma
+            for r in p.design_d_ratios:
+                key = (f"design_fraction_d{r:g}a_gamma{np.rad2deg(g1):.4g}"
+                       f"-{np.rad2deg(g2):.4g}")
+                ranged[key] = float(design_fraction(p.a, p.b, gm, eta, r * p.a)[1])
         pr_case, reach_case = packing_ratio_grid(cell, p.eta, p.d, m=p.block_m, n=p.block_n,
                                                  n_layers=p.block_layers)
         edge = flat_foldable_lower_edge(cell, p.d)
@@ -188,6 +203,7 @@ class Kinematics(Pipeline):
             "deployed_volume_m3": deployed.volume,
             **{f"design_fraction_d{r:g}a": float(f)
                for r, f in zip(p.design_d_ratios, frac, strict=True)},
+            **ranged,
         }
         figs = {
             "beta_vs_theta": figures.fig_beta_theta(ds),

@@ -6,12 +6,13 @@ claim may join it, but one in it that now fails is a regression.
 """
 
 import json
+import re
 import sys
 from pathlib import Path
 
 import pytest
 
-from origami_core.reproduce import collect_claims, reproduce
+from origami_core.reproduce import MISSING, collect_claims, reproduce
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT / "tests" / "data" / "reproduce_baseline.json"
@@ -41,16 +42,40 @@ def test_no_claim_regresses(report):
     assert not regressed
 
 
-def test_report_lists_every_claim_with_reasons(report):
+def test_report_lists_every_claim_with_its_cause(report):
+    """Every claim is in the report; every failing claim says why, in numbers of this run
+    (every placeholder of its reason filled from the run's summary)."""
     path, data = report
     text = path.read_text()
     claims, _ = collect_claims()
     assert len({c.id for c in claims}) == len(claims), "claim ids must be unique"
     for c in claims:
         assert c.id in text
-        if not c.reproducible:
-            assert c.reason, f"{c.id}: a claim that does not reproduce needs a reason"
-    assert (path.parent / "REPORT.html").is_file()
+    for r in data["claims"]:
+        if r["status"] != "pass":
+            assert r["reason"], f"{r['id']}: a claim that fails needs its cause"
+        assert MISSING not in r["reason"], f"{r['id']}: {r['reason']}"
+
+
+def test_headline_counts_the_paper_numbers_by_kind(report):
+    path, data = report
+    h = data["headline"]
+    paper = [r for r in data["claims"] if r["kind"] in ("paper", "derived", "reading")]
+    assert h["paper_numbers"] == len(paper)
+    assert (h["reproduced_as_printed"] + h["reproduced_under_reading"] + h["not_reproduced"]
+            == len(paper))
+    assert "reproduced under a stated reading" in path.read_text()
+
+
+def test_html_report_is_tables_with_status_and_figures(report):
+    path, data = report
+    page = (path.parent / "REPORT.html").read_text()
+    assert "<pre>" not in page and page.count("<table>") >= 4
+    assert "class='pass'" in page and "class='fail'" in page
+    assert "()" not in page  # no empty "bandwidth.png ()" captions
+    assert not re.search(r"— paper\s*<", page)  # no dangling "-- paper" captions
+    quoted = [r for r in data["claims"] if r["quote"]]
+    assert page.count("<blockquote>") == len(quoted)
 
 
 if __name__ == "__main__" and "--record" in sys.argv:

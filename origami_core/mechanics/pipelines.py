@@ -226,6 +226,15 @@ class Stiffness(Pipeline):
                         mesh_nodes=56, wall_s=wall, theta_deg=float(np.rad2deg(p.theta)),
                         supports=p.supports, locks=p.locks, lock_factor=p.lock_factor)
 
+        # K* / max K_xy over all eta (no reachability filter) at other fold angles too
+        ratio_theta = {}
+        for th_deg in (15.0, 30.0):
+            th = float(np.deg2rad(th_deg))
+            C_th = eta_sweep(cell, eta, th, p.d, p.w, p.t, link_material=lmat(p.t), **base)
+            known = [r[3] for r in sens_rows if r[:2] == ("theta_deg", f"{th_deg:g}")]
+            k_th = known[0] if known else star(theta=th)[1]
+            ratio_theta[f"K_star_over_K_xy_max_theta{th_deg:g}"] = float(
+                k_th / np.nanmax(polar_stiffness(C_th, phi)))
         finite = [r for r in sens_rows if np.isfinite(r[2]) and np.isfinite(r[3])]
         closest_eta = min(finite, key=lambda r: abs(np.rad2deg(r[2]) - PAPER_ETA_STAR_DEG),
                           default=None)
@@ -237,7 +246,9 @@ class Stiffness(Pipeline):
             "eta_crossings_deg": np.rad2deg(ip.crossings).tolist(),
             "K_xy_max_N_per_m": float(np.nanmax(Kxy_all)),
             "K_xy_max_reachable_N_per_m": float(np.nanmax(Kxy_all[reach])),
+            "K_star_over_K_xy_max": float(K_star / np.nanmax(Kxy_all)),
             "K_star_over_K_xy_max_reachable": float(K_star / np.nanmax(Kxy_all[reach])),
+            **ratio_theta,
             "eta_unreachable_deg": [float(np.rad2deg(eta[~reach].min())),
                                     float(np.rad2deg(eta[~reach].max()))] if (~reach).any()
             else None,
