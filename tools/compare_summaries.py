@@ -12,8 +12,8 @@ or ``eta_crossings_deg[1]``.  Numbers are compared by ``|a - b| / max(|a|, |b|)`
 both are 0; NaN equals NaN); strings, booleans and None must be equal.  Timings are left
 out: ``wall_time_s``, keys containing ``wall`` and keys ending in ``_s``.  Prints, per case,
 the largest relative difference of each key (``--all``) or only of the keys that differ,
-then one line per case; exit status 1 when any difference exceeds ``--tol`` (1e-9) or a key
-is missing on one side.
+the keys the new summary adds (listed, not compared), then one line per case; exit status 1
+when any difference exceeds ``--tol`` (1e-9) or a baseline key is missing.
 """
 
 from __future__ import annotations
@@ -65,11 +65,12 @@ def _rel(a: Any, b: Any) -> float:
     return abs(a - b) / max(abs(a), abs(b))
 
 
-def compare(base: dict, new: dict) -> dict[str, float]:
-    """Relative difference per flattened key; a key on one side only gives inf."""
+def compare(base: dict, new: dict) -> tuple[dict[str, float], list[str]]:
+    """Relative difference per flattened baseline key (inf where the new summary lacks
+    it) and the keys only the new summary has."""
     fb, fn = flatten(base), flatten(new)
-    return {k: (_rel(fb[k], fn[k]) if k in fb and k in fn else math.inf)
-            for k in sorted(set(fb) | set(fn))}
+    diffs = {k: (_rel(fb[k], fn[k]) if k in fn else math.inf) for k in sorted(fb)}
+    return diffs, sorted(set(fn) - set(fb))
 
 
 def _baseline(path: Path) -> dict[str, dict]:
@@ -107,13 +108,16 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{case}: not in the baseline ({f})")
             failed = True
             continue
-        diffs = compare(base[case], new)
+        diffs, added = compare(base[case], new)
         worst = max(diffs.values(), default=0.0)
         for k, d in diffs.items():
             if args.all or d > 0.0:
                 flag = "  FAIL" if d > args.tol else ""
                 print(f"{case}: {k}: max rel diff {d:.3e}{flag}")
         bad = [k for k, d in diffs.items() if d > args.tol]
+        if added:
+            print(f"{case}: {len(added)} keys not in the baseline (not compared): "
+                  + ", ".join(added[:10]) + (" ..." if len(added) > 10 else ""))
         print(f"{case}: {len(diffs)} keys, max rel diff {worst:.3e}, "
               f"{len(bad)} above {args.tol:g}" + (f" ({', '.join(bad[:5])})" if bad else ""))
         failed |= bool(bad)

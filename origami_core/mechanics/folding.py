@@ -28,14 +28,9 @@ from numpy.typing import ArrayLike, NDArray
 from ..kinematics import sway_angle
 from ..stack import Stack
 from .materials import MYLAR, PAPERBOARD, Material
-from .mesh import StackMesh, mesh_stack, rigid_state
+from .mesh import StackMesh, fixed_dofs, mesh_stack, rigid_state
 from .solvers import PathResult, mgdcm
 
-# supports: (i offset or "nx", j offset, constrained dofs) on the bottom layer
-SUPPORTS = {
-    "edge": [(0, 0, (0, 1, 2)), (0, 2, (0, 2)), ("nx", 0, (2,))],
-    "spread": [(0, 0, (0, 1, 2)), ("nx", 0, (1, 2)), (1, 2, (2,))],
-}
 # perturbation nodes: (layer, i offset or "nx", j offset), j offsets odd
 PERTURB = {
     "edges_both": [("bottom", 0, 1), ("bottom", "nx", 1), ("top", 0, 1), ("top", "nx", 1)],
@@ -81,19 +76,14 @@ class FoldingSetup:
 
 def folding_supports(mesh: StackMesh, supports: str = "edge"
                      ) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
-    """The paper's six constraints on three bottom nodes (``SUPPORTS[supports]``) and the
-    folding-load nodes (the outer edge i = nx of the bottom and top layers): the free-DOF
-    mask (n_dof,) and the load node ids (see the module doc)."""
-    if supports not in SUPPORTS:
-        raise ValueError(f"supports = {supports!r} must be one of {', '.join(SUPPORTS)}")
+    """The paper's six constraints on three bottom nodes (:data:`~.mesh.SUPPORTS`, "edge" or
+    "spread" in the folding set-up) and the folding-load nodes (the outer edge i = nx of
+    the bottom and top layers): the free-DOF mask (n_dof,) and the load node ids (see the
+    module doc)."""
+    fixed = fixed_dofs(mesh, supports)
     stack = mesh.stack
     bottom = stack.sheets[0]
     nx = int(bottom.mask.shape[0] + bottom.i0)
-    i0, j0 = bottom.i0, bottom.j0
-    fixed = np.zeros((mesh.model.n_nodes, 3), bool)
-    for (di, dj, dofs) in SUPPORTS[supports]:
-        i = nx if di == "nx" else i0 + di
-        fixed[mesh.node(0, i, j0 + dj), list(dofs)] = True
     layers = sorted({0, stack.n_layers - 1})
     load_nodes = np.array([n for k in layers for n, (i, _) in
                            zip(mesh.layer_vertex_nodes[k], mesh.layer_vertex_ij[k], strict=True)

@@ -34,7 +34,7 @@ from scipy.spatial import Delaunay
 from ..geometry import Link, MiuraCell, check_theta
 from ..kinematics import sway_angle, top_offset
 from ..stack import Sheet, Stack, StackState
-from ..validation import check_range
+from ..validation import check_count, check_range
 from .materials import (
     L_STAR_OVER_T,
     MYLAR,
@@ -46,7 +46,7 @@ from .materials import (
 )
 from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, BarHingeModel
 
-__all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "rigid_state"]
+__all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "rigid_state", "SUPPORTS", "fixed_dofs"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -171,6 +171,37 @@ class StackMesh:
         return np.arctan2(np.einsum("ni,ni->n", e, nrm), np.einsum("ni,ni->n", e, y1))
 
 
+# Support sets on the bottom layer: (i, j, constrained DOFs) with i, j offsets from the
+# layer's first vertex (i0, j0), "nx" the vertex row i0 + nx at its far x-edge; None: every
+# bottom vertex fixed.  The six constraints of the paper's three-node sets remove the
+# rigid-body motions.  For the basic assembly (nx = 2, ny = 3): "axis" lies on the s-s
+# symmetry plane i = 1; "edge" and "corner" hold (0, 0) and two vertices of the outer rows.
+SUPPORTS: dict[str, list[tuple[int | str, int, tuple[int, ...]]] | None] = {
+    "axis": [(1, 0, (0, 1, 2)), (1, 2, (0, 2)), (1, 1, (0,))],
+    "edge": [(0, 0, (0, 1, 2)), (0, 2, (0, 2)), ("nx", 0, (2,))],
+    "corner": [(0, 0, (0, 1, 2)), ("nx", 0, (1, 2)), (0, 2, (2,))],
+    "spread": [(0, 0, (0, 1, 2)), ("nx", 0, (1, 2)), (1, 2, (2,))],
+    "clamped": None,
+}
+
+
+def fixed_dofs(mesh: StackMesh, supports: str) -> NDArray[np.bool_]:
+    """(n_nodes, 3) True for the DOFs that the support set ``SUPPORTS[supports]`` fixes."""
+    if supports not in SUPPORTS:
+        raise ValueError(f"supports = {supports!r} must be one of {', '.join(SUPPORTS)}")
+    bottom = mesh.stack.sheets[0]
+    i0, j0 = bottom.i0, bottom.j0
+    nx = int(bottom.mask.shape[0] + i0)
+    fixed = np.zeros((mesh.model.n_nodes, 3), bool)
+    if SUPPORTS[supports] is None:
+        fixed[mesh.layer_vertex_nodes[0]] = True
+        return fixed
+    for di, dj, dofs in SUPPORTS[supports]:
+        i = nx if di == "nx" else i0 + di
+        fixed[mesh.node(0, i, j0 + dj), list(dofs)] = True
+    return fixed
+
+
 def _panel_lattice(corners: Array, r: int) -> Array:
     """Points (n_p, r+1, r+1, 3) of the r x r lattice of parallelogram panels.
 
@@ -255,6 +286,328 @@ def _corner_rows(sheet: Sheet, i: int, j: int) -> IntArray:
     return sheet.topology[1][pn]
 
 
+@dataclass
+class _Lattice:
+    """The refined lattice nodes of every layer (sheet nodes come first, layer by layer).
+
+    ``keys[k]`` (n_k, 2): the unique indices (r i + p, r j + q) of layer k's lattice
+    points; ``inv[k]`` (n_p, r+1, r+1): the row in ``keys[k]`` of each panel's points;
+    ``offset[k]``: the id of layer k's first node; ``n_nodes``: all lattice nodes.
+    """
+
+    keys: list[IntArray]
+    inv: list[IntArray]
+    offset: list[int]
+    n_nodes: int
+
+
+def _lattice(stack: Stack, r: int) -> _Lattice:
+    """Number the r x r sub-panel lattice points of every layer, shared by neighbours."""
+    keys_l, inv_l, offset = [], [], []
+    n0 = 0
+    pq = np.arange(r + 1)
+    for sh in stack.sheets:
+        ij = sh.panels
+        I = r * ij[:, 0, None, None] + pq[None, :, None]
+        J = r * ij[:, 1, None, None] + pq[None, None, :]
+        I, J = np.broadcast_arrays(I, J)
+        keys, inv = np.unique(np.stack([I.ravel(), J.ravel()], 1), axis=0, return_inverse=True)
+        keys_l.append(keys)
+        inv_l.append(inv.reshape(I.shape))
+        offset.append(n0)
+        n0 += keys.shape[0]
+    return _Lattice(keys_l, inv_l, offset, n0)
+
+
+@dataclass
+class _Triangulation:
+    """The sheets' lattice nodes and triangles.
+
+    ``X`` (n_lattice, 3): lattice node coordinates of the reference state [m];
+    ``triangles`` (n_tri, 3) node ids, with ``layer`` and ``panel`` (row in the layer's
+    panel list) of each; per layer: ``vertex_ij`` (nv, 2) lattice indices of the panel
+    corners, ``vertex_nodes`` (nv,) their node ids, ``corner_nodes`` (n_p, 4) the node
+    ids of each panel's corners and ``panel_index`` {(i, j): panel row}.
+    """
+
+    X: Array
+    triangles: IntArray
+    layer: IntArray
+    panel: IntArray
+    vertex_ij: list[IntArray]
+    vertex_nodes: list[IntArray]
+    corner_nodes: list[IntArray]
+    panel_index: list[dict[tuple[int, int], int]]
+
+
+def _embedded_links(stack: Stack, layer: int, panel_index: dict[tuple[int, int], int]
+                    ) -> dict[int, list[tuple[int, int]]]:
+    """The link nodes embedded in ``layer``'s panels: {panel row: [(link, node column)]};
+    the lower nodes (o, p) of the links in gap ``layer``, the upper (q, r) of gap layer-1."""
+    emb: dict[int, list[tuple[int, int]]] = {}
+    for n_l, s in enumerate(stack.sites):
+        for layer_of, cols in ((s.gap, (0, 1)), (s.gap + 1, (2, 3))):
+            if layer_of == layer:
+                pn = panel_index[(int(s.i), int(s.j))]
+                emb.setdefault(pn, []).extend((n_l, c) for c in cols)
+    return emb
+
+
+def _linked_panel_triangles(ids: IntArray, pts_flat: Array, corners_flat: Array,
+                            l_ids: IntArray, l_pts: Array, r: int) -> IntArray:
+    """Delaunay triangles of one panel through its lattice points and link nodes.
+
+    ``ids`` (r+1, r+1) lattice node ids, ``pts_flat`` (r+1, r+1, 3) and ``corners_flat``
+    (4, 3) their flat-state positions [m]; ``l_ids`` (n,), ``l_pts`` (n, 2) the link nodes.
+    """
+    lat_ids = ids.ravel()
+    lat_pts = pts_flat.reshape(-1, 3)[:, :2]
+    if r > 1:  # drop interior lattice points crowding a link node
+        h = min(np.linalg.norm(corners_flat[1] - corners_flat[0]),
+                np.linalg.norm(corners_flat[3] - corners_flat[0])) / r
+        pq = np.stack(np.meshgrid(np.arange(r + 1), np.arange(r + 1),
+                                  indexing="ij"), -1).reshape(-1, 2)
+        interior = np.all((pq > 0) & (pq < r), axis=1)
+        dist = np.linalg.norm(lat_pts[:, None] - l_pts[None], axis=2).min(axis=1)
+        keep = ~interior | (dist > 0.45 * h)
+        lat_ids, lat_pts = lat_ids[keep], lat_pts[keep]
+    area = float(np.linalg.norm(np.cross(corners_flat[1] - corners_flat[0],
+                                         corners_flat[3] - corners_flat[0])))
+    return _delaunay_panel(np.vstack([lat_pts, l_pts]), np.concatenate([lat_ids, l_ids]),
+                           area, joggle=r > 1)
+
+
+def _triangulate_sheets(stack: Stack, st: StackState, flat: StackState, lat: _Lattice,
+                        link_nodes: IntArray, r: int) -> _Triangulation:
+    """Place the lattice nodes at the state ``st`` and triangulate every panel: plain
+    panels by the sub-quad template (short diagonals), panels carrying link nodes by a
+    Delaunay triangulation of their flat state (``flat``)."""
+    lv_flat = flat.link_vertices
+    X_parts: list[Array] = []
+    tris: list[IntArray] = []
+    tri_layer: list[IntArray] = []
+    tri_panel: list[IntArray] = []
+    vertex_ij: list[IntArray] = []
+    vertex_nodes: list[IntArray] = []
+    corner_nodes: list[IntArray] = []
+    panel_index: list[dict[tuple[int, int], int]] = []
+    for k, sh in enumerate(stack.sheets):
+        keys, inv, n0 = lat.keys[k], lat.inv[k], lat.offset[k]
+        ids = inv + n0
+        quads = st.sheet_panels[k]
+        corners = st.sheet_vertices[k][quads]
+        corners_flat = flat.sheet_vertices[k][quads]
+        pts = _panel_lattice(corners, r)
+        pts_flat = _panel_lattice(corners_flat, r)
+        X = np.zeros((keys.shape[0], 3))
+        X[inv.ravel()] = pts.reshape(-1, 3)
+        X_parts.append(X)
+        vij, _ = sh.topology
+        vertex_ij.append(vij)
+        vnodes = n0 + np.searchsorted(keys[:, 0] * (1 << 32) + keys[:, 1],
+                                      (r * vij[:, 0]) * (1 << 32) + r * vij[:, 1])
+        vertex_nodes.append(vnodes)
+        corner_nodes.append(vnodes[quads])
+        pidx = {(int(a), int(b)): n for n, (a, b) in enumerate(sh.panels)}
+        panel_index.append(pidx)
+        emb = _embedded_links(stack, k, pidx)
+        d1 = np.linalg.norm(corners_flat[:, 2] - corners_flat[:, 0], axis=1)
+        d2 = np.linalg.norm(corners_flat[:, 3] - corners_flat[:, 1], axis=1)
+        plain = np.array([n not in emb for n in range(sh.panels.shape[0])], dtype=bool)
+        if plain.any():
+            t = _template_triangles(ids[plain], (d1 <= d2)[plain])
+            # _template_triangles stacks all t1 then all t2: panel ids in the same order
+            pn = np.concatenate([np.repeat(np.flatnonzero(plain), r * r)] * 2)
+            tris.append(t)
+            tri_panel.append(pn)
+            tri_layer.append(np.full(t.shape[0], k))
+        for pn, members in emb.items():
+            l_ids = np.array([link_nodes[a, c] for a, c in members])
+            l_pts = np.array([lv_flat[a, c, :2] for a, c in members])
+            t = _linked_panel_triangles(ids[pn], pts_flat[pn], corners_flat[pn], l_ids, l_pts, r)
+            tris.append(t)
+            tri_panel.append(np.full(t.shape[0], pn))
+            tri_layer.append(np.full(t.shape[0], k))
+    return _Triangulation(X=np.vstack(X_parts), triangles=np.concatenate(tris),
+                          layer=np.concatenate(tri_layer), panel=np.concatenate(tri_panel),
+                          vertex_ij=vertex_ij, vertex_nodes=vertex_nodes,
+                          corner_nodes=corner_nodes, panel_index=panel_index)
+
+
+def _link_triangles(link_nodes: IntArray) -> IntArray:
+    """The two triangles (o, p, q), (o, q, r) of every link (diagonal o-q)."""
+    o, p, q, rr = link_nodes.T
+    return np.concatenate([np.stack([o, p, q], 1), np.stack([o, q, rr], 1)])
+
+
+def _drop_unused_nodes(X0: Array, tri: _Triangulation, link_nodes: IntArray
+                       ) -> tuple[Array, _Triangulation, IntArray]:
+    """Remove the nodes no triangle uses (lattice points dropped near link nodes, which
+    would float free) and renumber the rest."""
+    used = np.zeros(X0.shape[0], bool)
+    used[tri.triangles.ravel()] = True
+    used[link_nodes.ravel()] = True
+    if used.all():
+        return X0, tri, link_nodes
+    remap = np.cumsum(used) - 1
+    tri = replace(tri, triangles=remap[tri.triangles],
+                  vertex_nodes=[remap[v] for v in tri.vertex_nodes],
+                  corner_nodes=[remap[v] for v in tri.corner_nodes])
+    return X0[used], tri, remap[link_nodes]
+
+
+def _bars(X0: Array, triangles: IntArray, is_link: NDArray[np.bool_], sheet: Material,
+          link: Material) -> tuple[IntArray, Array]:
+    """Bars on the unique triangle edges (n_bars, 2) and their axial stiffness [N/m],
+    summed over the triangles sharing a bar, each with its own material."""
+    E = np.where(is_link, link.E, sheet.E)
+    nu = np.where(is_link, link.nu, sheet.nu)
+    t = np.where(is_link, link.t, sheet.t)
+    # Eq. BarArea: K_S = E A / L_S of every triangle edge
+    kt = triangle_bar_stiffness(X0[triangles], E, nu, t)  # (n_tri, 3)
+    edges = np.stack([triangles, np.roll(triangles, -1, axis=1)], -1).reshape(-1, 2)
+    edges = np.sort(edges, axis=1)
+    bars, bar_of = np.unique(edges, axis=0, return_inverse=True)
+    return bars, np.bincount(bar_of.ravel(), kt.ravel(), bars.shape[0])
+
+
+class _SheetEdges:
+    """The edges of the sheet triangles and the triangles on each side.
+
+    ``edges`` (n_e, 2) sorted node pairs, ``count`` (n_e,) triangles per edge,
+    ``order`` the flat edge slots (3 per triangle) sorted by edge, ``start`` each
+    edge's first position in ``order``, ``wing`` (n_tri, 3) the node opposite each slot.
+    """
+
+    def __init__(self, triangles: IntArray) -> None:
+        se = np.stack([triangles, np.roll(triangles, -1, axis=1)], -1)  # (n, 3, 2)
+        self.wing = np.roll(triangles, -2, axis=1)  # vertex opposite each edge
+        self.slot_edges = np.sort(se.reshape(-1, 2), axis=1)
+        self.edges, inv, self.count = np.unique(self.slot_edges, axis=0, return_inverse=True,
+                                                return_counts=True)
+        self.inv = inv.ravel()
+        if np.any(self.count > 2):
+            raise ValueError("mesh: a sheet edge is shared by more than two triangles")
+        self.order = np.argsort(self.inv, kind="stable")
+        self.start = np.cumsum(self.count) - self.count
+
+    def interior(self) -> IntArray:
+        """(n_i, 2) flat slot indices of the two sides of every interior edge."""
+        inner = self.count[self.inv[self.order]] == 2
+        return self.order[inner].reshape(-1, 2)
+
+    def wings(self, a: IntArray, b: IntArray, n_nodes: int) -> IntArray:
+        """(n, 2) wing nodes of the interior edges a-b; ValueError naming the first
+        pair that is not an interior edge."""
+        code = self.edges[:, 0] * n_nodes + self.edges[:, 1]
+        e = np.sort(np.stack([a, b], 1), axis=1)
+        u = np.searchsorted(code, e[:, 0] * n_nodes + e[:, 1])
+        uc = np.minimum(u, code.size - 1)
+        ok = (u < code.size) & (code[uc] == e[:, 0] * n_nodes + e[:, 1])
+        ok &= self.count[uc] == 2
+        if not ok.all():
+            bad = int(np.flatnonzero(~ok)[0])
+            raise ValueError(
+                f"mesh: link {bad} hinge is not an interior edge of its panel "
+                "(links too close to each other or to the panel edge)")
+        return self.wing.ravel()[np.stack([self.order[self.start[u]],
+                                           self.order[self.start[u] + 1]], 1)]
+
+
+def _sheet_hinges(X0: Array, tri: _Triangulation, edges: _SheetEdges, stack: Stack,
+                  sheet: Material, l_star_over_t: float
+                  ) -> tuple[IntArray, Array, IntArray, IntArray]:
+    """Hinges on the interior edges of the sheet triangles: (hinges (n, 4), stiffness
+    [N m/rad], kind, crease (n, 5)).  Edges between two panels are folding hinges (named
+    by their crease's lattice end vertices), edges inside a panel bending hinges."""
+    pairs = edges.interior()  # flat edge-slot indices, two per interior edge
+    tri_of = pairs // 3
+    ax = edges.slot_edges[pairs[:, 0]]
+    w1 = edges.wing.ravel()[pairs[:, 0]]
+    w2 = edges.wing.ravel()[pairs[:, 1]]
+    hinges = np.stack([w1, ax[:, 0], ax[:, 1], w2], 1)
+    same_panel = ((tri.panel[tri_of[:, 0]] == tri.panel[tri_of[:, 1]])
+                  & (tri.layer[tri_of[:, 0]] == tri.layer[tri_of[:, 1]]))
+    L_ax = np.linalg.norm(X0[ax[:, 1]] - X0[ax[:, 0]], axis=1)
+    # Eq. FBStiffness: K_B on bending hinges, K_F on the creases
+    k = np.where(same_panel, bend_stiffness(L_ax, sheet),
+                 fold_stiffness(L_ax, sheet, l_star_over_t))
+    kind = np.where(same_panel, HINGE_BEND, HINGE_FOLD)
+    crease = np.full((hinges.shape[0], 5), -1, dtype=np.int64)
+    fold_rows = np.flatnonzero(~same_panel)
+    if fold_rows.size:  # creases between panels: named by their lattice end vertices
+        offs = np.cumsum([0] + [s_.panels.shape[0] for s_ in stack.sheets])
+        all_ij = np.concatenate([s_.panels for s_ in stack.sheets])
+        ta, tb = tri_of[fold_rows, 0], tri_of[fold_rows, 1]
+        layer = tri.layer[ta]
+        pa = all_ij[offs[layer] + tri.panel[ta]]
+        pb = all_ij[offs[layer] + tri.panel[tb]]
+        a_crease = pa[:, 0] != pb[:, 0]
+        imax = np.maximum(pa[:, 0], pb[:, 0])
+        jmax = np.maximum(pa[:, 1], pb[:, 1])
+        crease[fold_rows] = np.where(
+            a_crease[:, None],
+            np.stack([layer, imax, pa[:, 1], imax, pa[:, 1] + 1], 1),
+            np.stack([layer, pa[:, 0], jmax, pa[:, 0] + 1, jmax], 1))
+    return hinges, k, kind, crease
+
+
+@dataclass
+class _LinkHinges:
+    """The hinges of the links: ``hinges`` (3 n_links, 4) (bending on the diagonal o-q,
+    then the lower folding hinges o-p, then the upper r-q), ``k`` [N m/rad], ``kind``;
+    per link ``panels`` (n_links, 2, 4) the corner nodes of its lower and upper panel,
+    ``lean`` (n_links, 3) and ``sign`` as in :class:`StackMesh`."""
+
+    hinges: IntArray
+    k: Array
+    kind: IntArray
+    panels: IntArray
+    lean: Array
+    sign: Array
+
+
+def _link_hinges(stack: Stack, X0: Array, link_nodes: IntArray, tri: _Triangulation,
+                 edges: _SheetEdges, link: Material, l_star_over_t: float) -> _LinkHinges:
+    """Each link's bending hinge and its two folding hinges to the panels; a folding
+    hinge's panel wing is the panel node on the side away from the link's lean."""
+    n_links = link_nodes.shape[0]
+    if not n_links:
+        return _LinkHinges(np.zeros((0, 4), np.int64), np.zeros(0), np.zeros(0, np.int64),
+                           np.zeros((0, 2, 4), dtype=np.int64), np.zeros((0, 3)), np.ones(0))
+    o, p, q, rr = link_nodes.T
+    panels = np.zeros((n_links, 2, 4), dtype=np.int64)
+    for side in (0, 1):
+        for n_l, s in enumerate(stack.sites):
+            layer = int(s.gap + side)
+            pn = tri.panel_index[layer][(int(s.i), int(s.j))]
+            panels[n_l, side] = tri.corner_nodes[layer][pn]
+    lean = _lean_directions(stack, X0[panels[:, 0]], X0[o], X0[p])
+    _, y_ref = _frame(X0[panels[:, 0]], X0[o], X0[p])
+    sign = np.sign(np.einsum("ni,ni->n", lean, y_ref))
+
+    def panel_wing(a_: IntArray, b_: IntArray, side_sign: float) -> IntArray:
+        cand = edges.wings(a_, b_, X0.shape[0])
+        mid = 0.5 * (X0[a_] + X0[b_])
+        side = side_sign * np.einsum("nki,ni->nk", X0[cand] - mid[:, None], lean)
+        return cand[np.arange(cand.shape[0]), np.argmax(side, axis=1)]
+
+    wl = panel_wing(o, p, -1.0)
+    wu = panel_wing(rr, q, 1.0)
+    hinges = np.concatenate([
+        np.stack([p, o, q, rr], 1),  # link bending on the diagonal o -> q
+        np.stack([q, o, p, wl], 1),  # lower folding hinge o -> p
+        np.stack([o, rr, q, wu], 1),  # upper folding hinge r -> q
+    ])
+    diag = np.linalg.norm(X0[q] - X0[o], axis=1)
+    wlen = np.linalg.norm(X0[p] - X0[o], axis=1)
+    # Eq. FBStiffness: K_B on the link diagonal, K_F on the two link hinges
+    k = np.concatenate([bend_stiffness(diag, link), fold_stiffness(wlen, link, l_star_over_t),
+                        fold_stiffness(wlen, link, l_star_over_t)])
+    kind = np.concatenate([np.full(n_links, HINGE_BEND), np.full(2 * n_links, HINGE_LINK)])
+    return _LinkHinges(hinges, k, kind, panels, lean, sign)
+
+
 def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
                link: Material = MYLAR, refine: int = 1,
                l_star_over_t: float = L_STAR_OVER_T, check_contact: bool = True,
@@ -266,245 +619,42 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
     stack : the stack (layers, links, eta, d, w).
     theta : fold angle of the reference state [rad]; 0 = flat.
     sheet, link : materials of the sheets and of the links.
-    refine : panel subdivision (>= 1); 1 = one quad per panel.
+    refine : panel subdivision (an integer >= 1); 1 = one quad per panel.
     l_star_over_t : L*/t of the folding hinges (paper: 600).
     check_contact : refuse a theta past the self-locking angle (default).
-    beta : link angle of the reference state (default: the rigid path).
+    beta : link angle of the reference state [rad] (default: the rigid path).
     """
-    if int(refine) != refine or refine < 1:
-        raise ValueError(f"refine = {refine} must be an integer >= 1")
-    r = int(refine)
+    r = int(check_count("refine", refine, 1))
     st = rigid_state(stack, theta, beta=beta, check_contact=check_contact)
     flat = rigid_state(stack, 0.0, check_contact=False)
     n_links = len(stack.sites)
-    lv = st.link_vertices  # (n_links, 4, 3)
-    lv_flat = flat.link_vertices
-    gaps = np.array([s.gap for s in stack.sites], dtype=np.int64)
-    site_ij = np.array([[s.i, s.j] for s in stack.sites], dtype=np.int64).reshape(-1, 2)
-
-    X_parts: list[Array] = []
-    tris: list[IntArray] = []
-    tri_layer: list[IntArray] = []
-    tri_panel: list[IntArray] = []
-    layer_vertex_ij: list[IntArray] = []
-    layer_vertex_nodes: list[IntArray] = []
-    panel_corner_nodes: list[IntArray] = []
-    n0 = 0
-    # link node ids come after all lattice nodes; count lattice nodes first
-    lattice_keys = []
-    for sh in stack.sheets:
-        ij = sh.panels
-        pq = np.arange(r + 1)
-        I = r * ij[:, 0, None, None] + pq[None, :, None]
-        J = r * ij[:, 1, None, None] + pq[None, None, :]
-        I, J = np.broadcast_arrays(I, J)
-        keys, inv = np.unique(np.stack([I.ravel(), J.ravel()], 1), axis=0, return_inverse=True)
-        lattice_keys.append((keys, inv.reshape(I.shape)))
-    n_lattice = sum(kk[0].shape[0] for kk in lattice_keys)
-    link_base = n_lattice
-    link_nodes = link_base + np.arange(4 * n_links, dtype=np.int64).reshape(-1, 4)
-
-    panel_index: list[dict[tuple[int, int], int]] = []
-    for k, sh in enumerate(stack.sheets):
-        keys, inv = lattice_keys[k]
-        ids = inv + n0
-        quads = st.sheet_panels[k]
-        corners = st.sheet_vertices[k][quads]
-        corners_flat = flat.sheet_vertices[k][quads]
-        pts = _panel_lattice(corners, r)
-        pts_flat = _panel_lattice(corners_flat, r)
-        X = np.zeros((keys.shape[0], 3))
-        X[inv.ravel()] = pts.reshape(-1, 3)
-        X_parts.append(X)
-        vij, _ = sh.topology
-        layer_vertex_ij.append(vij)
-        vnodes = n0 + np.searchsorted(keys[:, 0] * (1 << 32) + keys[:, 1],
-                                      (r * vij[:, 0]) * (1 << 32) + r * vij[:, 1])
-        layer_vertex_nodes.append(vnodes)
-        panel_corner_nodes.append(vnodes[quads])
-        pidx = {(int(a), int(b)): n for n, (a, b) in enumerate(sh.panels)}
-        panel_index.append(pidx)
-        # links embedded in this layer: lower nodes (o, p) of gap k, upper (q, r) of gap k-1
-        emb: dict[int, list[int]] = {}
-        for n_l in range(n_links):
-            for layer_of, cols in ((gaps[n_l], (0, 1)), (gaps[n_l] + 1, (2, 3))):
-                if layer_of == k:
-                    pn = pidx[(int(site_ij[n_l, 0]), int(site_ij[n_l, 1]))]
-                    emb.setdefault(pn, []).extend((n_l, c) for c in cols)
-        d1 = np.linalg.norm(corners_flat[:, 2] - corners_flat[:, 0], axis=1)
-        d2 = np.linalg.norm(corners_flat[:, 3] - corners_flat[:, 1], axis=1)
-        plain = np.array([n not in emb for n in range(ij.shape[0])], dtype=bool)
-        if plain.any():
-            t = _template_triangles(ids[plain], (d1 <= d2)[plain])
-            # _template_triangles stacks all t1 then all t2: panel ids in the same order
-            pn = np.concatenate([np.repeat(np.flatnonzero(plain), r * r)] * 2)
-            tris.append(t)
-            tri_panel.append(pn)
-            tri_layer.append(np.full(t.shape[0], k))
-        for pn, members in emb.items():
-            lat_ids = ids[pn].ravel()
-            lat_pts = pts_flat[pn].reshape(-1, 3)[:, :2]
-            l_ids = np.array([link_nodes[a, c] for a, c in members])
-            l_pts = np.array([lv_flat[a, c, :2] for a, c in members])
-            if r > 1:  # drop interior lattice points crowding a link node
-                h = min(np.linalg.norm(corners_flat[pn, 1] - corners_flat[pn, 0]),
-                        np.linalg.norm(corners_flat[pn, 3] - corners_flat[pn, 0])) / r
-                pq = np.stack(np.meshgrid(np.arange(r + 1), np.arange(r + 1),
-                                          indexing="ij"), -1).reshape(-1, 2)
-                interior = np.all((pq > 0) & (pq < r), axis=1)
-                dist = np.linalg.norm(lat_pts[:, None] - l_pts[None], axis=2).min(axis=1)
-                keep = ~interior | (dist > 0.45 * h)
-                lat_ids, lat_pts = lat_ids[keep], lat_pts[keep]
-            area = float(np.linalg.norm(np.cross(corners_flat[pn, 1] - corners_flat[pn, 0],
-                                                 corners_flat[pn, 3] - corners_flat[pn, 0])))
-            t = _delaunay_panel(np.vstack([lat_pts, l_pts]), np.concatenate([lat_ids, l_ids]),
-                                area, joggle=r > 1)
-            tris.append(t)
-            tri_panel.append(np.full(t.shape[0], pn))
-            tri_layer.append(np.full(t.shape[0], k))
-        n0 += keys.shape[0]
-
-    X0 = np.vstack(X_parts + [lv.reshape(-1, 3)])
-    # unused lattice nodes (dropped near link nodes) would be free-floating: remove them
-    sheet_tris = np.concatenate(tris)
-    sheet_layer = np.concatenate(tri_layer)
-    sheet_panel = np.concatenate(tri_panel)
-
-    # link triangles (o, p, q) and (o, q, r)
-    o, p, q, rr = link_nodes.T
-    link_tris = np.concatenate([np.stack([o, p, q], 1), np.stack([o, q, rr], 1)])
-    all_tris = np.concatenate([sheet_tris, link_tris])
-    is_link_tri = np.concatenate([np.zeros(sheet_tris.shape[0], bool),
+    lat = _lattice(stack, r)
+    link_nodes = lat.n_nodes + np.arange(4 * n_links, dtype=np.int64).reshape(-1, 4)
+    tri = _triangulate_sheets(stack, st, flat, lat, link_nodes, r)
+    X0 = np.vstack([tri.X, st.link_vertices.reshape(-1, 3)])
+    X0, tri, link_nodes = _drop_unused_nodes(X0, tri, link_nodes)
+    link_tris = _link_triangles(link_nodes)
+    all_tris = np.concatenate([tri.triangles, link_tris])
+    is_link_tri = np.concatenate([np.zeros(tri.triangles.shape[0], bool),
                                   np.ones(link_tris.shape[0], bool)])
-    used = np.zeros(X0.shape[0], bool)
-    used[all_tris.ravel()] = True
-    if not used.all():
-        remap = np.cumsum(used) - 1
-        X0 = X0[used]
-        all_tris = remap[all_tris]
-        sheet_tris = remap[sheet_tris]
-        link_nodes = remap[link_nodes]
-        layer_vertex_nodes = [remap[v] for v in layer_vertex_nodes]
-        panel_corner_nodes = [remap[v] for v in panel_corner_nodes]
-        o, p, q, rr = link_nodes.T
-
-    # bars: unique triangle edges, stiffness summed over the triangles sharing them
-    E = np.where(is_link_tri, link.E, sheet.E)
-    nu = np.where(is_link_tri, link.nu, sheet.nu)
-    t = np.where(is_link_tri, link.t, sheet.t)
-    kt = triangle_bar_stiffness(X0[all_tris], E, nu, t)  # (n_tri, 3)
-    edges = np.stack([all_tris, np.roll(all_tris, -1, axis=1)], -1).reshape(-1, 2)
-    edges = np.sort(edges, axis=1)
-    bars, bar_of = np.unique(edges, axis=0, return_inverse=True)
-    k_bar = np.bincount(bar_of.ravel(), kt.ravel(), bars.shape[0])
-
-    # sheet hinges: interior edges of the sheet triangles
-    se = np.stack([sheet_tris, np.roll(sheet_tris, -1, axis=1)], -1)  # (n, 3, 2)
-    wing = np.roll(sheet_tris, -2, axis=1)  # vertex opposite each edge
-    se_sorted = np.sort(se.reshape(-1, 2), axis=1)
-    uniq, inv, cnt = np.unique(se_sorted, axis=0, return_inverse=True, return_counts=True)
-    inv = inv.ravel()
-    if np.any(cnt > 2):
-        raise ValueError("mesh: a sheet edge is shared by more than two triangles")
-    order = np.argsort(inv, kind="stable")
-    inner = cnt[inv[order]] == 2
-    pairs = order[inner].reshape(-1, 2)  # flat edge-slot indices, two per interior edge
-    tri_of = pairs // 3
-    ax = se_sorted[pairs[:, 0]]
-    w1 = wing.ravel()[pairs[:, 0]]
-    w2 = wing.ravel()[pairs[:, 1]]
-    sheet_hinges = np.stack([w1, ax[:, 0], ax[:, 1], w2], 1)
-    same_panel = ((sheet_panel[tri_of[:, 0]] == sheet_panel[tri_of[:, 1]])
-                  & (sheet_layer[tri_of[:, 0]] == sheet_layer[tri_of[:, 1]]))
-    L_ax = np.linalg.norm(X0[ax[:, 1]] - X0[ax[:, 0]], axis=1)
-    k_sheet = np.where(same_panel, bend_stiffness(L_ax, sheet),
-                       fold_stiffness(L_ax, sheet, l_star_over_t))
-    kind_sheet = np.where(same_panel, HINGE_BEND, HINGE_FOLD)
-    crease = np.full((sheet_hinges.shape[0], 5), -1, dtype=np.int64)
-    fold_rows = np.flatnonzero(~same_panel)
-    if fold_rows.size:  # creases between panels: named by their lattice end vertices
-        offs = np.cumsum([0] + [s_.panels.shape[0] for s_ in stack.sheets])
-        all_ij = np.concatenate([s_.panels for s_ in stack.sheets])
-        ta, tb = tri_of[fold_rows, 0], tri_of[fold_rows, 1]
-        layer = sheet_layer[ta]
-        pa = all_ij[offs[layer] + sheet_panel[ta]]
-        pb = all_ij[offs[layer] + sheet_panel[tb]]
-        a_crease = pa[:, 0] != pb[:, 0]
-        imax = np.maximum(pa[:, 0], pb[:, 0])
-        jmax = np.maximum(pa[:, 1], pb[:, 1])
-        crease[fold_rows] = np.where(
-            a_crease[:, None],
-            np.stack([layer, imax, pa[:, 1], imax, pa[:, 1] + 1], 1),
-            np.stack([layer, pa[:, 0], jmax, pa[:, 0] + 1, jmax], 1))
-
-    # link hinges: bending along the diagonal o-q, folding at o-p (lower) and r-q (upper)
-    lean = np.zeros((n_links, 3))
-    lean_sign = np.ones(n_links)
-    link_panels = np.zeros((n_links, 2, 4), dtype=np.int64)
-    if n_links:
-        for side in (0, 1):
-            for n_l in range(n_links):
-                layer = int(gaps[n_l] + side)
-                pn = panel_index[layer][(int(site_ij[n_l, 0]), int(site_ij[n_l, 1]))]
-                link_panels[n_l, side] = panel_corner_nodes[layer][pn]
-        lean = _lean_directions(stack, X0[link_panels[:, 0]], X0[o], X0[p])
-        _, y_ref = _frame(X0[link_panels[:, 0]], X0[o], X0[p])
-        lean_sign = np.sign(np.einsum("ni,ni->n", lean, y_ref))
-        nmax = X0.shape[0]
-        code = uniq[:, 0] * nmax + uniq[:, 1]
-        start = np.cumsum(cnt) - cnt
-
-        def panel_wing(a_: IntArray, b_: IntArray, sign: float) -> IntArray:
-            e = np.sort(np.stack([a_, b_], 1), axis=1)
-            u = np.searchsorted(code, e[:, 0] * nmax + e[:, 1])
-            ok = (u < code.size) & (code[np.minimum(u, code.size - 1)] == e[:, 0] * nmax
-                                    + e[:, 1])
-            ok &= cnt[np.minimum(u, code.size - 1)] == 2
-            if not ok.all():
-                bad = int(np.flatnonzero(~ok)[0])
-                raise ValueError(
-                    f"mesh: link {bad} hinge is not an interior edge of its panel "
-                    "(links too close to each other or to the panel edge)")
-            cand = wing.ravel()[np.stack([order[start[u]], order[start[u] + 1]], 1)]
-            mid = 0.5 * (X0[a_] + X0[b_])
-            side = sign * np.einsum("nki,ni->nk", X0[cand] - mid[:, None], lean)
-            return cand[np.arange(cand.shape[0]), np.argmax(side, axis=1)]
-
-        wl = panel_wing(o, p, -1.0)
-        wu = panel_wing(rr, q, 1.0)
-        link_hinges = np.concatenate([
-            np.stack([p, o, q, rr], 1),  # link bending on the diagonal o -> q
-            np.stack([q, o, p, wl], 1),  # lower folding hinge o -> p
-            np.stack([o, rr, q, wu], 1),  # upper folding hinge r -> q
-        ])
-        diag = np.linalg.norm(X0[q] - X0[o], axis=1)
-        wlen = np.linalg.norm(X0[p] - X0[o], axis=1)
-        k_link = np.concatenate([bend_stiffness(diag, link),
-                                 fold_stiffness(wlen, link, l_star_over_t),
-                                 fold_stiffness(wlen, link, l_star_over_t)])
-        kind_link = np.concatenate([np.full(n_links, HINGE_BEND), np.full(2 * n_links,
-                                                                          HINGE_LINK)])
-        link_hinge_ids = sheet_hinges.shape[0] + np.arange(3 * n_links).reshape(3, -1).T
-    else:
-        link_hinges = np.zeros((0, 4), np.int64)
-        k_link = np.zeros(0)
-        kind_link = np.zeros(0, np.int64)
-        link_hinge_ids = np.zeros((0, 3), np.int64)
-
-    hinges = np.concatenate([sheet_hinges, link_hinges])
+    bars, k_bar = _bars(X0, all_tris, is_link_tri, sheet, link)
+    edges = _SheetEdges(tri.triangles)
+    sheet_hinges, k_sheet, kind_sheet, crease = _sheet_hinges(X0, tri, edges, stack, sheet,
+                                                              l_star_over_t)
+    lh = _link_hinges(stack, X0, link_nodes, tri, edges, link, l_star_over_t)
     model = BarHingeModel(
-        X0=X0, bars=bars, k_bar=k_bar, hinges=hinges,
-        k_hinge=np.concatenate([k_sheet, k_link]),
-        hinge_kind=np.concatenate([kind_sheet, kind_link]),
+        X0=X0, bars=bars, k_bar=k_bar, hinges=np.concatenate([sheet_hinges, lh.hinges]),
+        k_hinge=np.concatenate([k_sheet, lh.k]),
+        hinge_kind=np.concatenate([kind_sheet, lh.kind]),
     )
-    crease = np.concatenate([crease, np.full((link_hinges.shape[0], 5), -1, np.int64)])
-    tri_layer_all = np.concatenate([sheet_layer, np.full(link_tris.shape[0], -1)])
+    link_hinge_ids = sheet_hinges.shape[0] + np.arange(3 * n_links).reshape(3, -1).T
+    crease = np.concatenate([crease, np.full((lh.hinges.shape[0], 5), -1, np.int64)])
+    tri_layer_all = np.concatenate([tri.layer, np.full(link_tris.shape[0], -1)])
     return StackMesh(model=model, stack=stack, theta=st.theta, refine=r,
-                     layer_vertex_ij=layer_vertex_ij, layer_vertex_nodes=layer_vertex_nodes,
-                     link_nodes=link_nodes, link_panels=link_panels, link_lean=lean,
-                     link_sign=lean_sign,
-                     link_hinges=link_hinge_ids, triangles=all_tris, tri_layer=tri_layer_all,
-                     crease=crease)
+                     layer_vertex_ij=tri.vertex_ij, layer_vertex_nodes=tri.vertex_nodes,
+                     link_nodes=link_nodes, link_panels=lh.panels, link_lean=lh.lean,
+                     link_sign=lh.sign, link_hinges=link_hinge_ids, triangles=all_tris,
+                     tri_layer=tri_layer_all, crease=crease)
 
 
 def mesh_sheet(cell: MiuraCell, nx: int, ny: int, theta: float = 0.0,

@@ -11,9 +11,10 @@ Choices the paper leaves open are parameters here (defaults in
 pipeline and docs/mechanics.md):
 
 * ``theta``: the fold angle of the deployed state;
-* ``supports``: ``"axis"`` (vertices (1,0): xyz, (1,2): xz, (1,1): x, all on the
-  s-s symmetry plane, so the set is mirror-symmetric), ``"edge"`` ((0,0): xyz,
-  (0,2): xz, (2,0): z), ``"corner"`` ((0,0): xyz, (2,0): yz, (0,2): z) or
+* ``supports``: a support set of :data:`~origami_core.mechanics.mesh.SUPPORTS` (the
+  folding set-up uses the same table): ``"axis"`` (vertices (1,0): xyz, (1,2): xz,
+  (1,1): x, all on the s-s symmetry plane, so the set is mirror-symmetric), ``"edge"``
+  ((0,0): xyz, (0,2): xz, (2,0): z), ``"corner"`` ((0,0): xyz, (2,0): yz, (0,2): z) or
   ``"clamped"`` (every bottom vertex fixed: over-constrained, for comparison);
 * ``locks``: which bottom creases get ``lock_factor`` x K_F: ``"a_line"`` (the
   three a-crease segments on the s-s axis i = 1), ``"mixed_j1"`` / ``"mixed_j2"``
@@ -39,7 +40,7 @@ from ..stack import Stack
 from ..validation import check_range
 from .linalg import factorize
 from .materials import MYLAR, PAPERBOARD, Material
-from .mesh import StackMesh, mesh_stack
+from .mesh import SUPPORTS, StackMesh, fixed_dofs, mesh_stack
 from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK
 
 __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS",
@@ -48,12 +49,6 @@ __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint",
 
 Array = NDArray[np.float64]
 
-SUPPORTS = {
-    "axis": [((1, 0), (0, 1, 2)), ((1, 2), (0, 2)), ((1, 1), (0,))],
-    "edge": [((0, 0), (0, 1, 2)), ((0, 2), (0, 2)), ((2, 0), (2,))],
-    "corner": [((0, 0), (0, 1, 2)), ((2, 0), (1, 2)), ((0, 2), (2,))],
-    "clamped": None,
-}
 LOCKS = {
     "a_line": [(1, 0, 1, 1), (1, 1, 1, 2), (1, 2, 1, 3)],
     "mixed_j1": [(1, 1, 1, 2), (0, 1, 1, 1), (1, 1, 2, 1)],
@@ -112,18 +107,11 @@ def _bottom_offset(stack: Stack) -> tuple[int, int]:
 def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float
                  ) -> tuple[NDArray[np.bool_], Array, NDArray[np.int64]]:
     """Free-DOF mask, hinge stiffness with locks, and the loaded (top-layer) nodes."""
-    if supports not in SUPPORTS:
-        raise ValueError(f"supports = {supports!r} must be one of {', '.join(SUPPORTS)}")
+    fixed = fixed_dofs(mesh, supports)
     if locks not in LOCKS:
         raise ValueError(f"locks = {locks!r} must be one of {', '.join(LOCKS)}")
     check_range("lock_factor", lock_factor, 1.0)
     i0, j0 = _bottom_offset(mesh.stack)
-    fixed = np.zeros((mesh.model.n_nodes, 3), bool)
-    if SUPPORTS[supports] is None:
-        fixed[mesh.layer_vertex_nodes[0]] = True
-    else:
-        for (di, dj), dofs in SUPPORTS[supports]:
-            fixed[mesh.node(0, i0 + di, j0 + dj), list(dofs)] = True
     k = mesh.model.k_hinge.copy()
     cr = mesh.crease
     bottom_fold = (mesh.model.hinge_kind == HINGE_FOLD) & (cr[:, 0] == 0)
