@@ -1,5 +1,6 @@
-"""Locked-state stiffness (Sec. Directional stiffness): what our model gives, with the
-paper's numbers and the deviation stated."""
+"""Locked-state stiffness (Sec. Directional stiffness): what our model gives; the paper's
+eta* and K* as strict xfails (not reproduced, see the claims), our own numbers as regression
+pins (tests/data/pins.json)."""
 
 import json
 
@@ -9,6 +10,7 @@ import pytest
 from origami_core import Link, MiuraCell, locked_stiffness
 from origami_core.mechanics.stiffness import eta_sweep, isotropic_point
 from origami_core.runner import run_case
+from tests.pins import pin
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))  # a = b = 4 cm, gamma = 60 deg
 TH = np.deg2rad(45.0)  # our default fold angle (the paper does not give one)
@@ -35,10 +37,32 @@ def test_mirror_symmetric_supports_give_no_xy_coupling():
     assert r2.coupling > 1e-3  # the asymmetric 3-2-1 set couples x and y
 
 
-def test_linear_solution_is_independent_of_load_magnitude_and_reuse():
-    a = locked_stiffness(CELL, Link(np.deg2rad(40), 0.02), TH)
-    b = locked_stiffness(CELL, Link(np.deg2rad(40), 0.02), TH)
-    assert np.allclose(a.compliance, b.compliance, rtol=1e-12)
+def test_stiffness_is_independent_of_the_load_magnitude():
+    """K = F / Delta from loads of 0.01, 1 and 250 N (solved here by scipy's spsolve, not
+    the suite's factorisation) equals 1 / compliance of locked_response, which applies
+    1 N; the displacements scale with the load."""
+    import scipy.sparse.linalg as spla
+
+    from origami_core.mechanics.stiffness import locked_mesh, locked_response, locked_setup
+
+    mesh = locked_mesh(CELL, Link(np.deg2rad(40), 0.02), TH)
+    C = locked_response(mesh)[0]
+    free, k, nodes = locked_setup(mesh, "axis", "a_line", 1e6)
+    model = mesh.model.with_hinge_stiffness(k)
+    Kf = model.stiffness(free)
+    u_unit = None
+    for F_total in (0.01, 1.0, 250.0):
+        for a in range(3):
+            F = np.zeros(model.n_dof)
+            F[3 * nodes + a] = F_total / nodes.size
+            u = np.zeros(model.n_dof)
+            u[free] = spla.spsolve(Kf.tocsc(), F[free])
+            delta = u.reshape(-1, 3)[nodes, a].mean()
+            assert F_total / delta == pytest.approx(1 / C[a, a], rel=1e-8)
+            if a == 0:
+                if u_unit is None:
+                    u_unit = u / F_total
+                assert np.allclose(u / F_total, u_unit, rtol=1e-8, atol=1e-14)
 
 
 def test_lock_factor_converges():
@@ -53,17 +77,24 @@ def test_lock_factor_converges():
     assert abs(np.rad2deg(a.eta - b.eta)) < 0.1 and abs(a.K / b.K - 1) < 1e-3
 
 
-def test_eta_star_and_K_star_against_the_paper():
-    """Paper: eta* = 56 deg, K* = 6.9e4 N/m.  We get 63.2 deg (+7.2 deg) and 6.06e3 N/m
-    (11x lower) at our defaults; the tolerances pin what we get (step 1 deg, linear
-    interpolation), not the paper's value, which we do not reproduce for K*."""
+def _star_on_a_1_deg_grid():
     eta = np.deg2rad(np.arange(55.0, 72.0, 1.0))
     C = eta_sweep(CELL, eta, TH, 0.02)
-    ip = isotropic_point(eta, 1 / C[:, 0, 0], 1 / C[:, 1, 1])
-    assert abs(np.rad2deg(ip.eta) - 63.19) < 0.3
-    assert abs(ip.K / 6.06e3 - 1) < 0.02
-    assert abs(np.rad2deg(ip.eta) - 56.0) < 8.0  # within 8 deg of the paper
-    assert 0.05 < ip.K / 6.9e4 < 0.15  # an order of magnitude below the paper
+    return isotropic_point(eta, 1 / C[:, 0, 0], 1 / C[:, 1, 1])
+
+
+@pytest.mark.xfail(strict=True, reason="not reproduced (claim mechanics.eta_star): our "
+                   "defaults give eta* = 63.2 deg; the paper's choices are unstated")
+def test_eta_star_against_the_paper():
+    """Paper (Sec. Directional stiffness): eta* = 56 deg, printed to the degree."""
+    assert np.rad2deg(_star_on_a_1_deg_grid().eta) == pytest.approx(56.0, abs=0.5)
+
+
+@pytest.mark.xfail(strict=True, reason="not reproduced (claim mechanics.K_star): our "
+                   "model gives about 6e3 N/m")
+def test_K_star_against_the_paper():
+    """Paper: K* = 6.9 x 10^4 N/m, printed to two figures (+-0.05 x 10^4)."""
+    assert _star_on_a_1_deg_grid().K == pytest.approx(6.9e4, abs=0.05e4)
 
 
 def test_bad_choices_raise():
@@ -76,9 +107,9 @@ def test_bad_choices_raise():
 def test_stiffness_case_quick(tmp_path):
     run = run_case("cases/stiffness.toml", out=tmp_path, quick=True, progress=False)
     s = json.loads((run / "summary.json").read_text())
-    # quick mode: 5-deg sweep and 3-deg eta* search; the full run gives 63.19 deg, 6.06e3 N/m
-    assert abs(s["eta_star_deg"] - 63.2) < 1.0
-    assert abs(s["K_star_N_per_m"] / 6.06e3 - 1) < 0.05
+    # regression pins of our own output (tests/data/pins.json), not validation
+    assert s["eta_star_deg"] == pin("stiffness.quick.eta_star_deg")
+    assert s["K_star_N_per_m"] == pin("stiffness.quick.K_star_N_per_m")
     assert s["coupling_at_eta_star"] < 1e-9
     assert (run / "figures" / "polar_stiffness.png").exists()
     # theta = 45 deg is past the locking angle for eta in (90, ~150) deg (locking angle
@@ -86,8 +117,10 @@ def test_stiffness_case_quick(tmp_path):
     lo, hi = s["eta_unreachable_deg"]
     assert 90.0 < lo <= 95.0 and 145.0 <= hi < 150.0
     assert s["K_xy_max_reachable_N_per_m"] < s["K_xy_max_N_per_m"]
-    # the scale-free part of the K* claim (paper 6.9e4 / 1.1e5 = 0.63; full run 0.57)
-    assert abs(s["K_star_over_K_xy_max_reachable"] / (6.9e4 / 1.1e5) - 1) < 0.2
+    # K* / max K_xy over all eta is the smaller ratio (the maximum is unreachable)
+    assert s["K_star_over_K_xy_max"] < s["K_star_over_K_xy_max_reachable"]
+    assert s["K_star_over_K_xy_max"] == pytest.approx(s["K_star_N_per_m"]
+                                                      / s["K_xy_max_N_per_m"], rel=1e-12)
     # nearly rigid sheet panels (sensitivity only): K* rises ~4x (full run 2.36e4 N/m)
     stiff = s["sensitivity"]["sheet_bending_factor=1000"]["K_star_N_per_m"]
     assert 3.0 < stiff / s["K_star_N_per_m"] < 5.0
