@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from origami_core import Link, LinkSite, MiuraCell, Sheet, Stack
+from origami_core.cases import param
 from origami_core.validation import check_range
 
 from .design import (
@@ -52,6 +53,7 @@ __all__ = ["CloakSpec", "CloakDesign", "derive_design", "cloak_stack", "plate_po
            "ground_scene", "object_scene", "cloak_scene", "PLATE_MODELS", "SceneLayout"]
 
 Array = NDArray[np.float64]
+_D = np.deg2rad
 PLATE_MODELS = ("impedance", "homogenised", "ideal", "impedance_slit", "literal_slit", "rigid")
 """Cloak models: transfer-impedance plates (holes as inertance, default), homogenised
 plate medium, ideal transformation medium, impedance plates with the inertance of
@@ -61,25 +63,36 @@ thickness; check of the impedance model), plates without holes."""
 
 @dataclass(frozen=True)
 class CloakSpec:
-    """Physical choices of the cloak (SI units, radians)."""
+    """Physical choices of the cloak (SI units, radians); the one declaration of these fields.
 
-    tilt: float = np.deg2rad(23.1)
-    n_plates: int = 9
-    d: float = 0.05
-    t: float = 3e-3
-    hole_diameter: float = 8e-3
-    hole_pitch: float = 0.05
-    a: float = 0.05
-    b: float = 0.05
-    gamma: float = np.deg2rad(60.0)
-    eta: float = np.deg2rad(60.0)
-    link_w: float = 0.01
-    link_t: float = 0.6e-3
-    nx: int = 20
-    n_links: int = 80
-    clearance: float = 0.01
-    cell_model: str = "fem"
-    member_c: float | None = None
+    Case files set them through :class:`acoustics.params.CloakParams`, which adds
+    the scene and solver settings.
+    """
+
+    tilt: float = param(_D(23.1), "plate tilt to the ground (light axis of the map)", angle=True,
+                        lo=0, hi=45, lo_open=True, hi_open=True)
+    n_plates: int = param(9, "number of plates (Miura sheets) per half", lo=2, hi=100)
+    d: float = param(0.05, "plate spacing = link length", unit="m", lo=0, hi=100.0, lo_open=True)
+    t: float = param(3e-3, "plate thickness (acrylic, assumed)", unit="m", lo=0, hi=1.0)
+    hole_diameter: float = param(8e-3, "hole diameter s", unit="m", lo=0, hi=100.0, lo_open=True)
+    hole_pitch: float = param(0.05, "hole interval (square lattice)", unit="m", lo=0, hi=100.0,
+                              lo_open=True)
+    a: float = param(0.05, "Miura panel side a (along the cut)", unit="m", lo=0, hi=100.0,
+                     lo_open=True)
+    b: float = param(0.05, "Miura panel side b", unit="m", lo=0, hi=100.0, lo_open=True)
+    gamma: float = param(_D(60.0), "Miura sector angle", angle=True, lo=0, hi=90, lo_open=True,
+                         hi_open=True)
+    eta: float = param(_D(60.0), "link orientation angle", angle=True, lo=0, hi=180)
+    link_w: float = param(0.01, "link width", unit="m", lo=0, hi=100.0, lo_open=True)
+    link_t: float = param(0.6e-3, "link thickness", unit="m", lo=0, hi=1.0, lo_open=True)
+    nx: int = param(20, "Miura panels across the 2-D cut (out of plane)", lo=1, hi=200)
+    n_links: int = param(80, "links of the stack", lo=1, hi=100_000)
+    clearance: float = param(0.01, "minimum gap between a plate end and the triangle sides",
+                             unit="m", lo=0, hi=100.0)
+    cell_model: str = param("fem", "plate inertance from the unit-cell FEM or the formula",
+                            choices=("fem", "formula"))
+    member_c: float = param(0.0, "triangle member det A (0: match the plates' anisotropy)",
+                            lo=0, hi=1, hi_open=True)
 
     def __post_init__(self) -> None:
         check_range("tilt", np.rad2deg(self.tilt), 0.0, 45.0, lo_open=True, hi_open=True,
@@ -90,7 +103,7 @@ class CloakSpec:
         check_range("hole_diameter", self.hole_diameter, 0.0, self.hole_pitch, lo_open=True,
                     hi_open=True, unit="m")
         check_range("clearance", self.clearance, 0.0, unit="m")
-        if self.member_c is not None:
+        if self.member_c:
             check_range("member_c", self.member_c, 0.0, 1.0, lo_open=True, hi_open=True)
         if self.cell_model not in ("fem", "formula"):
             raise ValueError(f"cell_model = {self.cell_model!r} is not one of 'fem', 'formula'")
@@ -214,7 +227,7 @@ def derive_design(spec: CloakSpec | None = None, *, build_stack: bool = True,
         ell_fem = cell.ell
     ell = ell_fem if ell_fem is not None else ell_formula
     pm = PlateMedium(spec.d, spec.t, ell, spec.porosity)
-    if spec.member_c is None:  # the member whose anisotropy matches the plates
+    if not spec.member_c:  # 0 (or None): the member whose anisotropy matches the plates
         alpha, c = design_triangle(spec.tilt, pm.anisotropy)
     else:  # another member of the same tilt (anisotropy no longer matched)
         c = spec.member_c

@@ -10,7 +10,7 @@ through :func:`acoustics.cloak.derive_design`; the object is that design's own
 triangle, so each point records ``H1`` and ``w``.
 
 Two objectives, both from one band evaluation per design
-(:func:`acoustics.band.band_ratio`: one mesh for the highest band frequency,
+(:func:`acoustics.evaluate.band_ratio`: one mesh for the highest band frequency,
 one factorisation per frequency for all angles):
 
 * ``point``: ``s_cloak / s_object`` at the case's frequency and incidence
@@ -53,11 +53,11 @@ from origami_core.cases import param
 from origami_core.pipeline import Pipeline, PipelineResult, RunContext
 from origami_core.stack import Stack
 
-from .band import band_ratio
 from .cloak import derive_design
 from .constants import TIME_CONVENTION
 from .design_figures import search_figure
-from .pipelines import _Geometry
+from .evaluate import ObjectCache, band_ratio
+from .params import CloakParams
 
 __all__ = ["CloakDesignSearch", "DesignSearchParams", "evaluate_band_design", "OBJECTIVES"]
 
@@ -67,7 +67,7 @@ _VARS = ("t", "hole_diameter", "member_scale")
 
 
 @dataclass(frozen=True)
-class DesignSearchParams(_Geometry):
+class DesignSearchParams(CloakParams):
     model: str = param("impedance", "cloak model of the search", choices=("impedance",
                                                                           "homogenised"))
     band_frequencies: tuple[float, ...] = param((280.0, 300.0, 320.0),
@@ -101,16 +101,16 @@ class DesignSearchParams(_Geometry):
     workers: int = param(2, "processes of the pool", lo=1, hi=256)
 
 
-_OBJECT_CACHE: dict = {}  # per process: triangle -> object band
+_OBJECT_CACHE = ObjectCache()  # per process: triangle -> object band
 
 
-def _spec(p: _Geometry, x: dict):
+def _spec(p: CloakParams, x: dict):
     """CloakSpec of the design ``x`` (t, hole_diameter, hole_pitch, member_scale)."""
     return p.member_spec(x["member_scale"], t=x["t"], hole_diameter=x["hole_diameter"],
                          hole_pitch=x["hole_pitch"])
 
 
-def design_height(p: _Geometry, x: dict) -> float:
+def design_height(p: CloakParams, x: dict) -> float:
     """Object height H1 [m] of the design ``x`` (no Stack, no solve)."""
     spec, _ = _spec(p, x)
     return float(derive_design(spec, build_stack=False).cmap.H1)

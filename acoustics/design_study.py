@@ -28,7 +28,7 @@ Stages (``ctx.quick``: one map point, no lines, the first two candidates, a
 5. The best design (lowest ratio at ``frequency``, ``incidence`` over stages
    1-4) and every candidate over ``robust_frequencies`` x ``robust_incidences``
    (one mesh for the highest frequency, one factorisation per frequency for
-   every angle: :func:`acoustics.band.band_ratio`); the most robust design (the
+   every angle: :func:`acoustics.evaluate.band_ratio`); the most robust design (the
    lowest worst case over that band); both at ``ppw`` and ``fine_ppw`` (mesh
    convergence); the best design's fields for the figure.
 
@@ -50,11 +50,11 @@ from origami_core.pipeline import Pipeline, PipelineResult, RunContext
 from origami_core.stack import Stack
 
 from . import figures
-from .band import band_ratio
-from .cloak import cloak_scene, derive_design, object_scene, plate_polylines
+from .cloak import derive_design, object_scene, plate_polylines
 from .constants import TIME_CONVENTION, wavenumber
 from .design_figures import candidates_figure
-from .pipelines import _Geometry, _solve_s
+from .evaluate import ObjectCache, band_ratio, point_ratio, solve_band
+from .params import CloakParams
 
 __all__ = ["CloakDesignStudy", "DesignStudyParams", "evaluate_design"]
 
@@ -63,7 +63,7 @@ _MODELS = ("impedance", "homogenised")
 
 
 @dataclass(frozen=True)
-class DesignStudyParams(_Geometry):
+class DesignStudyParams(CloakParams):
     model: str = param("impedance", "cloak model of the study", choices=_MODELS)
     reference_a: float = param(0.05, "Miura panel a of the reference (paper-geometry) design",
                                unit="m", lo=0, hi=100.0, lo_open=True)
@@ -89,6 +89,12 @@ class DesignStudyParams(_Geometry):
     robust_incidences: tuple[float, ...] = param(tuple(_D([40.0, 45.0, 50.0]).tolist()),
                                                  "robustness: incidence angles", angle=True,
                                                  lo=-80, hi=80)
+    oos_frequencies: tuple[float, ...] = param((250.0, 275.0, 300.0, 325.0, 350.0),
+                                               "out-of-sample band: frequencies (f0 +- 50 Hz)",
+                                               unit="Hz", lo=0, hi=1e6, lo_open=True)
+    oos_incidences: tuple[float, ...] = param(tuple(_D([35.0, 45.0, 55.0]).tolist()),
+                                              "out-of-sample band: incidence angles",
+                                              angle=True, lo=-80, hi=80)
     candidate_labels: tuple[str, ...] = param((), "candidates: names of explicit designs "
                                               "(e.g. from cloak_design_search)")
     candidate_t: tuple[float, ...] = param((), "candidates: plate thickness", unit="m", lo=0,
@@ -107,8 +113,8 @@ class DesignStudyParams(_Geometry):
                              lo_open=True)
 
 
-def evaluate_design(p: _Geometry, layout, opts, model: str = "impedance",
-                    member_scale: float = 1.0, cache: dict | None = None,
+def evaluate_design(p: CloakParams, layout, opts, model: str = "impedance",
+                    member_scale: float = 1.0, cache: ObjectCache | None = None,
                     grid_step: float | None = None, **spec_kw) -> dict:
     """s_object, s_cloak and the sizes of one design (``spec_kw`` override ``p``).
 
@@ -121,21 +127,13 @@ def evaluate_design(p: _Geometry, layout, opts, model: str = "impedance",
                                                                         **spec_kw)[0]
     design = derive_design(spec, build_stack=(model == "impedance"))
     cm = design.cmap
-    key = (round(cm.w, 12), round(cm.H1, 12), round(cm.H2, 12), opts)
-    obj = cache.get(key) if cache is not None and grid_step is None else None
-    if obj is None:
-        obj = _solve_s(object_scene(design, layout), p.frequency, opts, p.obs_step,
-                       grid_step=grid_step)
-        if cache is not None:
-            cache[key] = obj
-    clk = _solve_s(cloak_scene(design, layout, model), p.frequency, opts, p.obs_step,
-                   grid_step=grid_step)
-    return dict(design=design, s_object=obj["s"], s_cloak=clk["s"],
-                ratio=clk["s"] / obj["s"], object_height_m=cm.H1, half_base_m=cm.w,
+    r = point_ratio(design, layout, model, p.frequency, opts, p.obs_step, cache=cache,
+                    grid_step=grid_step)
+    return dict(design=design, s_object=r["s_object"], s_cloak=r["s_cloak"],
+                ratio=r["ratio"], object_height_m=cm.H1, half_base_m=cm.w,
                 cloak_height_m=cm.H2, c=design.info["c"],
-                impedance_ratio=design.info["impedance_ratio"], n_dof=clk["n_dof"],
-                residual=max(obj["residual"], clk["residual"]), wall_s=obj["wall"] + clk["wall"],
-                grids=(obj["grid"], clk["grid"]))
+                impedance_ratio=design.info["impedance_ratio"], n_dof=r["n_dof"],
+                residual=r["residual"], wall_s=r["wall"], grids=r["grids"])
 
 
 _KEYS = ("s_object", "s_cloak", "ratio", "object_height_m", "half_base_m", "cloak_height_m",
@@ -201,7 +199,7 @@ class CloakDesignStudy(Pipeline):
         t0 = time.perf_counter()
         lay = p.layout()
         opts = p.options(ctx.quick)
-        cache: dict = {}
+        cache = ObjectCache()
         failures: list[str] = []
         cands = _candidates(p)[: 2 if ctx.quick else None]
 
@@ -260,6 +258,8 @@ class CloakDesignStudy(Pipeline):
         if not ctx.quick:
             mesh["robust"] = self._mesh(p, lay, opts, levels, kw_rob, rob)
 
+        oos = self._out_of_sample(p, ctx, ref, {"best": (stage, best), "robust_best":
+                                                (rstage, rob)}, lay, opts)
         summary = dict(
             model=p.model, frequency_hz=p.frequency,
             incidence_deg=float(np.rad2deg(p.incidence)), ppw=opts.ppw,
@@ -296,6 +296,9 @@ class CloakDesignStudy(Pipeline):
             mesh_ppw=list(levels),
             residual_max=max(best["residual"], *(r["residual"] for r in cand_rows
                                                  if r is not None)),
+            best_ratio_vs_paper_object=float(best["s_cloak"] / ref["s_object"]),
+            robust_best_ratio_vs_paper_object=float(rob["s_cloak"] / ref["s_object"]),
+            **oos,
         )
         for name, m in mesh.items():
             pre = "" if name == "best" else "robust_"
@@ -326,6 +329,34 @@ class CloakDesignStudy(Pipeline):
             o = p.options(False, ppw=q, h_plate=p.h_plate * opts.ppw / q)
             rows.append(evaluate_design(p, lay, o, p.model, **kw))
         return {k: [float(r[k]) for r in rows] for k in ("ratio", "s_cloak", "s_object")}
+
+    @staticmethod
+    def _out_of_sample(p, ctx, ref, chosen: dict, lay, opts) -> dict:
+        """The chosen designs over the band the optimiser did not see (``oos_*``: mean and
+        worst case of s_cloak / s_object), against their own object and against the fixed
+        paper-geometry object of ``ref`` (a reference that does not move with the design).
+        Quick: the band's corners only."""
+        freqs = np.array(sorted(p.oos_frequencies))
+        angles = np.array(sorted(p.oos_incidences))
+        if ctx.quick:
+            freqs, angles = freqs[[0, -1]], angles[[0, -1]]
+        ref_obj = solve_band(object_scene(ref["design"], lay), freqs, angles, opts, p.obs_step,
+                             lay.waist)[0]
+        out: dict = dict(oos_frequencies_hz=freqs.tolist(),
+                         oos_incidences_deg=np.rad2deg(angles).round(3).tolist(),
+                         oos_reference_s_object_mean=float(ref_obj.mean()))
+        done: dict = {}
+        for name, (stage, r) in chosen.items():
+            if stage not in done:
+                done[stage] = band_ratio(r["design"], lay, p.model, freqs, angles, opts,
+                                         p.obs_step)
+            b = done[stage]
+            own, paper = b["ratio"], b["s_cloak"] / ref_obj
+            out.update({f"{name}_oos_mean": float(own.mean()),
+                        f"{name}_oos_worst": float(own.max()),
+                        f"{name}_oos_mean_vs_paper_object": float(paper.mean()),
+                        f"{name}_oos_worst_vs_paper_object": float(paper.max())})
+        return out
 
     def _robustness(self, p, ctx, design, lay, opts):
         """s_object and s_cloak of ``design`` over the robustness frequencies and angles."""

@@ -10,135 +10,34 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
 
 from origami_core.cases import param
+from origami_core.packing import packing_ratio
 from origami_core.pipeline import Pipeline, PipelineResult, RunContext
 from origami_core.stack import Stack
 
 from . import figures
 from .cloak import (
     PLATE_MODELS,
-    CloakSpec,
-    SceneLayout,
     cloak_scene,
     derive_design,
     object_scene,
     plate_polylines,
 )
-from .constants import C0, TIME_CONVENTION, wavelength, wavenumber
+from .constants import C0, TIME_CONVENTION, wavenumber
 from .design import equivalent_slit_width, slit_inertance
-from .fields import GaussianBeam, WithImage, sample_fields
-from .metrics import cloak_metric, observation_points
-from .sampling import probe_matrix
-from .solve import HelmholtzSystem, SolverOptions, mesh_for, sample_grid
+from .evaluate import solve_band, solve_point
+from .params import CloakParams
 from .sweep import METHODS as SWEEP_METHODS
-from .sweep import sweep
 
-__all__ = ["Cloak", "CloakBandwidth", "CloakDeployment", "CloakParams", "BandwidthParams",
+__all__ = ["Cloak", "CloakBandwidth", "CloakDeployment", "AcousticCloakParams", "BandwidthParams",
            "DeploymentParams"]
 
 _D = np.deg2rad
-
-
-@dataclass(frozen=True)
-class _Geometry:
-    """Cloak design and scene parameters shared by the three pipelines."""
-
-    tilt: float = param(_D(23.1), "plate tilt to the ground (light axis of the map)", angle=True,
-                        lo=0, hi=45, lo_open=True, hi_open=True)
-    n_plates: int = param(9, "number of plates (Miura sheets) per half", lo=2, hi=100)
-    d: float = param(0.05, "plate spacing = link length", unit="m", lo=0, hi=100.0, lo_open=True)
-    t: float = param(3e-3, "plate thickness (acrylic, assumed)", unit="m", lo=0, hi=1.0)
-    hole_diameter: float = param(8e-3, "hole diameter s", unit="m", lo=0, hi=100.0, lo_open=True)
-    hole_pitch: float = param(0.05, "hole interval (square lattice)", unit="m", lo=0, hi=100.0,
-                              lo_open=True)
-    a: float = param(0.05, "Miura panel side a (along the cut)", unit="m", lo=0, hi=100.0,
-                     lo_open=True)
-    b: float = param(0.05, "Miura panel side b", unit="m", lo=0, hi=100.0, lo_open=True)
-    gamma: float = param(_D(60.0), "Miura sector angle", angle=True, lo=0, hi=90, lo_open=True,
-                         hi_open=True)
-    eta: float = param(_D(60.0), "link orientation angle", angle=True, lo=0, hi=180)
-    link_w: float = param(0.01, "link width", unit="m", lo=0, hi=100.0, lo_open=True)
-    link_t: float = param(0.6e-3, "link thickness", unit="m", lo=0, hi=1.0, lo_open=True)
-    nx: int = param(20, "Miura panels across the 2-D cut (out of plane)", lo=1, hi=200)
-    n_links: int = param(80, "links of the stack", lo=1, hi=100_000)
-    clearance: float = param(0.01, "minimum gap between a plate end and the triangle sides",
-                             unit="m", lo=0, hi=100.0)
-    cell_model: str = param("fem", "plate inertance from the unit-cell FEM or the formula",
-                            choices=("fem", "formula"))
-    member_c: float = param(0.0, "triangle member det A (0: match the plates' anisotropy)",
-                            lo=0, hi=1, hi_open=True)
-    frequency: float = param(300.0, "frequency", unit="Hz", lo=0, hi=1e6, lo_open=True)
-    incidence: float = param(_D(45.0), "beam incidence from the vertical", angle=True, lo=-80,
-                             hi=80)
-    waist: float = param(1.5, "Gaussian beam waist radius", unit="m", lo=0, hi=100.0, lo_open=True)
-    margin_x: float = param(1.9, "physical box beyond the cloak base, each side", unit="m",
-                            lo=0, hi=100.0, lo_open=True)
-    margin_y: float = param(1.9, "physical box above the cloak top", unit="m", lo=0, hi=100.0,
-                            lo_open=True)
-    obs_gap: float = param(0.2, "observation region starts this far above the cloak top",
-                           unit="m", lo=0, hi=100.0)
-    ppw: float = param(10.0, "mesh points per wavelength in air (lambda / h)", lo=4, hi=1000.0)
-    h_plate: float = param(0.025, "element size along the plates", unit="m", lo=0, hi=100.0,
-                           lo_open=True)
-    pml_wavelengths: float = param(0.5, "PML thickness in wavelengths", lo=0, hi=100.0,
-                                   lo_open=True)
-    obs_step: float = param(0.05, "spacing of the observation points", unit="m", lo=0, hi=100.0,
-                            lo_open=True)
-
-    def spec(self, **kw) -> CloakSpec:
-        names = {f.name for f in fields(CloakSpec)}
-        d = {k: getattr(self, k) for k in names if hasattr(self, k)}
-        d["member_c"] = self.member_c or None
-        d.update(kw)
-        return CloakSpec(**d)
-
-    def member_spec(self, member_scale: float = 1.0, **kw) -> tuple[CloakSpec, float]:
-        """The spec with the triangle member ``c = member_scale * c_matched`` and
-        ``c_matched``, the anisotropy-matched member of the same plates (``kw``
-        override the parameters as in :meth:`spec`)."""
-        c0 = derive_design(self.spec(**kw, member_c=None), build_stack=False).info["c"]
-        return self.spec(**kw, member_c=member_scale * c0), c0
-
-    def layout(self) -> SceneLayout:
-        return SceneLayout(self.margin_x, self.margin_y, self.obs_gap, self.incidence,
-                           self.waist)
-
-    def options(self, quick: bool, **kw) -> SolverOptions:
-        ppw = min(self.ppw, 8.0) if quick else self.ppw
-        return SolverOptions(**{**dict(ppw=ppw, h_plate=self.h_plate,
-                                       pml_wavelengths=self.pml_wavelengths), **kw})
-
-
-def _reflected(scene, x, y, k):
-    """``p_ground - p_incident`` (the image field) at the observation points."""
-    return scene.background(x, y, k) - scene.incident(x, y, k)
-
-
-def _solve_s(scene, frequency, opts, obs_step, grid_step=None, mesh_frequency=None,
-             k_ref=None):
-    """Mesh, assemble, solve one scene; its metric s (and optionally its grid fields).
-
-    ``mesh_frequency`` [Hz] / ``k_ref`` [rad/m]: mesh and PML strength of another
-    frequency (a sweep's), default ``frequency``."""
-    t0 = time.perf_counter()
-    k = wavenumber(frequency)
-    sm = mesh_for(scene, mesh_frequency or frequency, opts)
-    system = HelmholtzSystem(sm, opts, k_ref or k)
-    sol = system.solve(k)
-    x, y = observation_points(scene.observation, obs_step)
-    P, valid = probe_matrix(system, x, y)
-    if not valid.all():
-        raise ValueError(f"scene {scene.name}: observation region leaves the fluid domain")
-    s = cloak_metric(P @ sol.u[:, 0], _reflected(scene, x, y, k))
-    grid = sample_grid(sol, grid_step) if grid_step else None
-    return dict(s=s, n_dof=system.ndof, wall=time.perf_counter() - t0,
-                residual=float(sol.residual.max()), factor=sol.factor_time, grid=grid,
-                memory=sol.stats["lu_memory_bytes"])
 
 
 def _geometry_summary(design, lines) -> dict:
@@ -171,8 +70,7 @@ def _design_summary(design) -> dict:
     out.update(ell_slit_same_diameter_m=ell_slit, hole_over_slit_inertance=pm.ell / ell_slit,
                equivalent_slit_width_m=equivalent_slit_width(pm.ell, spec.t, spec.hole_pitch))
     if st is not None:
-        s0, s85 = st.state(0.0), st.state(np.deg2rad(85.0))
-        out.update(packing_ratio=s0.volume / s85.volume, n_links=len(st.sites),
+        out.update(packing_ratio=packing_ratio(st), n_links=len(st.sites),
                    n_sheets=st.n_layers,
                    panels_per_plate=[int(s.mask.shape[1]) for s in st.sheets])
     return out
@@ -180,7 +78,7 @@ def _design_summary(design) -> dict:
 
 # ---------------------------------------------------------------------------- cloak
 @dataclass(frozen=True)
-class CloakParams(_Geometry):
+class AcousticCloakParams(CloakParams):
     models: tuple[str, ...] = param(PLATE_MODELS, "cloak models to solve", choices=None)
     default_model: str = param("impedance", "model reported as s_cloak", choices=PLATE_MODELS)
     literal_h_plate: float = param(0.008, "element size along plates with literal slits",
@@ -196,6 +94,7 @@ class CloakParams(_Geometry):
                              lo_open=True)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         bad = [m for m in self.models if m not in PLATE_MODELS]
         if bad:
             raise ValueError(f"models: {bad} not among {', '.join(PLATE_MODELS)}")
@@ -206,13 +105,13 @@ class CloakParams(_Geometry):
 class Cloak(Pipeline):
     name = "acoustic_cloak"
     description = "ground cloak at 300 Hz: object vs cloak for each plate model, design scan"
-    Params = CloakParams
+    Params = AcousticCloakParams
 
-    def stack(self, p: CloakParams) -> Stack:
+    def stack(self, p: AcousticCloakParams) -> Stack:
         """The origami Stack of the derived cloak (one Miura sheet per plate)."""
         return derive_design(p.spec()).stack
 
-    def run(self, p: CloakParams, ctx: RunContext) -> PipelineResult:
+    def run(self, p: AcousticCloakParams, ctx: RunContext) -> PipelineResult:
         t0 = time.perf_counter()
         design = derive_design(p.spec())
         lay = p.layout()
@@ -225,14 +124,14 @@ class Cloak(Pipeline):
         summary.update(_design_summary(design))
         summary.update(_geometry_summary(design, lines))
         step = p.grid_step * (2 if ctx.quick else 1)
-        obj = _solve_s(object_scene(design, lay), f, opts, p.obs_step, grid_step=step)
+        obj = solve_point(object_scene(design, lay), f, opts, p.obs_step, grid_step=step)
         summary.update(s_object=obj["s"], n_dof_object=obj["n_dof"], wall_object_s=obj["wall"],
                        residual_object=obj["residual"])
         grids = {"object": obj["grid"]}
         for m in models:
             o = opts if m != "literal_slit" else p.options(ctx.quick, h_plate=p.literal_h_plate)
             want = step if m in (p.default_model, "ideal") else None
-            r = _solve_s(cloak_scene(design, lay, m), f, o, p.obs_step, grid_step=want)
+            r = solve_point(cloak_scene(design, lay, m), f, o, p.obs_step, grid_step=want)
             summary.update({f"s_cloak_{m}": r["s"], f"n_dof_{m}": r["n_dof"],
                             f"wall_{m}_s": r["wall"], f"residual_{m}": r["residual"],
                             f"lu_memory_{m}_bytes": r["memory"]})
@@ -243,7 +142,7 @@ class Cloak(Pipeline):
         if "literal_slit" in models:  # its impedance twin: the same slit as an inertance
             spec = design.spec
             ell0 = slit_inertance(0.0, spec.hole_diameter, spec.hole_pitch)
-            tw = _solve_s(cloak_scene(design, lay, "impedance", plate_volume=False, ell=ell0),
+            tw = solve_point(cloak_scene(design, lay, "impedance", plate_volume=False, ell=ell0),
                           f, opts, p.obs_step)
             summary.update(s_literal_twin=tw["s"], literal_twin_ell_m=ell0,
                            literal_vs_twin_rel_diff=abs(summary["s_cloak_literal_slit"]
@@ -252,6 +151,8 @@ class Cloak(Pipeline):
         summary["s_ideal"] = summary.get("s_cloak_ideal")
         summary["s_ground"] = 0.0  # the background is the exact flat-ground solution
         summary["ratio_cloak_object"] = summary["s_cloak"] / summary["s_object"]
+        summary.update({f"ratio_{m}": summary[f"s_cloak_{m}"] / summary["s_object"]
+                        for m in models if f"s_cloak_{m}" in summary})  # every reading
         summary["default_model"] = p.default_model
         if "impedance" in models and "impedance_slit" in models:
             summary["slit_vs_hole_s_ratio"] = (summary["s_cloak_impedance_slit"]
@@ -282,8 +183,8 @@ class Cloak(Pipeline):
             for v in values:
                 kw = {dim: v} if dim == "hole_diameter" else dict(member_c=v)
                 d = derive_design(p.spec(**kw), build_stack=False)
-                so.append(_solve_s(object_scene(d, lay), p.frequency, opts, p.obs_step)["s"])
-                sc.append(_solve_s(cloak_scene(d, lay, "homogenised"), p.frequency, opts,
+                so.append(solve_point(object_scene(d, lay), p.frequency, opts, p.obs_step)["s"])
+                sc.append(solve_point(cloak_scene(d, lay, "homogenised"), p.frequency, opts,
                                    p.obs_step)["s"])
                 rows.append((dim, v, sc[-1] / so[-1], d.cmap.H1, d.cmap.w))
             so, sc = np.array(so), np.array(sc)
@@ -337,7 +238,7 @@ class Cloak(Pipeline):
 
 # ------------------------------------------------------------------------ bandwidth
 @dataclass(frozen=True)
-class BandwidthParams(_Geometry):
+class BandwidthParams(CloakParams):
     f_min: float = param(200.0, "lowest frequency", unit="Hz", lo=0, hi=1e6, lo_open=True)
     f_max: float = param(400.0, "highest frequency", unit="Hz", lo=0, hi=1e6, lo_open=True)
     n_frequencies: int = param(21, "frequencies", lo=2, hi=10_000)
@@ -356,10 +257,17 @@ class BandwidthParams(_Geometry):
                                hi=256)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.f_max <= self.f_min:
             raise ValueError(f"f_max = {self.f_max:g} Hz must exceed f_min = {self.f_min:g} Hz")
         if self.model == "literal_slit":
             raise ValueError("model = 'literal_slit' is a check, too costly for a sweep")
+
+
+def _band_width(freqs, ratio, f0, thresh) -> float:
+    """Width [Hz] of :func:`_band` (0 where the ratio at ``f0`` exceeds ``thresh``)."""
+    lo, hi = _band(freqs, ratio, f0, thresh)
+    return float(hi - lo) if np.isfinite(lo) else 0.0
 
 
 def _band(freqs, ratio, f0, thresh):
@@ -403,41 +311,18 @@ class CloakBandwidth(Pipeline):
         lay = p.layout()
         opts = p.options(ctx.quick)
         out, stats = {}, {}
-        backgrounds = [WithImage(GaussianBeam(a, p.waist)) for a in angles]
         for name, scene in (("object", object_scene(design, lay)),
                             ("cloak", cloak_scene(design, lay, p.model))):
-            t = time.perf_counter()
-            sm = mesh_for(scene, p.f_max, opts)  # resolves the highest frequency
-            system = HelmholtzSystem(sm, opts, float(ks.min()))  # PML strong enough at f_min
-            x, y = observation_points(scene.observation, p.obs_step)
-            P, valid = probe_matrix(system, x, y)
-            if not valid.all():
-                raise ValueError("observation region leaves the fluid domain")
-            setup = time.perf_counter() - t
-            r = sweep(system, ks, backgrounds, P, method=p.sweep_method, rtol=p.sweep_rtol,
-                      workers=p.sweep_workers)
-            t = time.perf_counter()
-            # p_ground - p_incident: the incident beams' images, every frequency at once
-            g = backgrounds[0].ground
-            refl = sample_fields(x, 2.0 * g - y, ks, [bg.field for bg in backgrounds])[0]
-            s = np.array([[cloak_metric(r.values[i, j], refl[i, :, j]) for j in range(na)]
-                          for i in range(nf)])
-            metric_s = time.perf_counter() - t
-            out[name] = s
-            stats[name] = dict(n_dof=system.ndof, setup_s=setup, sweep_s=r.wall_time,
-                               metric_s=metric_s, rhs_s=r.rhs_time, factor_s=r.factor_time,
-                               solve_s=r.solve_time, projection_s=r.projection_time,
-                               residual_max=float(r.residual.max()),
-                               n_factorisations=r.n_factorisations, method=r.method,
-                               iterations_max=int(r.iterations.max()),
-                               iterations_total=int(r.iterations.sum()),
-                               basis_size=r.basis_size)
+            out[name], st = solve_band(scene, freqs, angles, opts, p.obs_step, p.waist,
+                                       method=p.sweep_method, rtol=p.sweep_rtol,
+                                       workers=p.sweep_workers)
+            stats[name] = {k: v for k, v in st.items() if k != "wall"}
         # speed reference: one full single-frequency solve of the cloak (mesh, assembly,
         # factorisation, metric) on the sweep's mesh, at f0 and the reference incidence
         f0 = 0.5 * (p.f_min + p.f_max)
         scene = cloak_scene(design, lay, p.model)  # built outside both timings
         t = time.perf_counter()
-        one = _solve_s(scene, f0, opts, p.obs_step, mesh_frequency=p.f_max,
+        one = solve_point(scene, f0, opts, p.obs_step, mesh_frequency=p.f_max,
                        k_ref=float(ks.min()))
         one_s = time.perf_counter() - t
         ratio = out["cloak"] / out["object"]
@@ -466,6 +351,8 @@ class CloakBandwidth(Pipeline):
             s_cloak_at_f0=float(out["cloak"][i0, iref]),
             band_low_hz=lo, band_high_hz=hi,
             band_width_hz=float(hi - lo) if np.isfinite(lo) else 0.0,
+            band_width_hz_by_ratio={f"{r:g}": _band_width(freqs, ratio[:, iref], f0, r)
+                                    for r in (0.3, 0.5, 0.6, 0.8)},  # other readings of "well"
             works_ratio=p.works_ratio,
             works_fraction=float(np.mean(ratio <= p.works_ratio)),
             ratio_mean=float(ratio.mean()), ratio_min=float(ratio.min()),
@@ -486,7 +373,7 @@ class CloakBandwidth(Pipeline):
 
 # ----------------------------------------------------------------------- deployment
 @dataclass(frozen=True)
-class DeploymentParams(_Geometry):
+class DeploymentParams(CloakParams):
     thetas: tuple[float, ...] = param(tuple(_D([0, 5, 10, 15, 20, 30, 45, 60, 75, 85]).tolist()),
                                       "fold angles (0 = deployed)", angle=True, lo=0, hi=90)
     model: str = param("impedance", "plate model", choices=("impedance", "impedance_slit",
@@ -513,7 +400,7 @@ class CloakDeployment(Pipeline):
         design = derive_design(p.spec())
         lay = p.layout()
         opts = p.options(ctx.quick)
-        obj = _solve_s(object_scene(design, lay), p.frequency, opts, p.obs_step)
+        obj = solve_point(object_scene(design, lay), p.frequency, opts, p.obs_step)
         s, spacing, tilt, length, gap, ndof, valid, why = [], [], [], [], [], [], [], []
         profiles = {}
         for th in thetas:
@@ -527,7 +414,7 @@ class CloakDeployment(Pipeline):
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("error", category=UserWarning)
-                    r = _solve_s(cloak_scene(design, lay, p.model, theta=float(th),
+                    r = solve_point(cloak_scene(design, lay, p.model, theta=float(th),
                                              plate_volume=False), p.frequency, opts, p.obs_step)
                 s.append(r["s"])
                 ndof.append(r["n_dof"])
@@ -572,6 +459,5 @@ class CloakDeployment(Pipeline):
             plate_spacing_m=np.array(spacing).round(5).tolist(),
             plate_tilt_deg=np.array(tilt).round(3).tolist(),
             pipeline_wall_s=time.perf_counter() - t0)
-        _ = wavelength
         return PipelineResult(ds, summary,
                               dict(deployment=figures.deployment_figure(ds, profiles)))

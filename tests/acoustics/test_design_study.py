@@ -1,5 +1,6 @@
 """The cloak design study (cases/cloak_design.toml, quick settings): its best design is
-recomputed independently through the public solve_frequency route."""
+recomputed on another mesh through the public solve_frequency route, and scored out of
+sample; our own numbers are regression pins (tests/data/pins.json)."""
 
 import json
 import tomllib
@@ -13,6 +14,7 @@ import xarray as xr
 from acoustics import solve_frequency
 from acoustics.cloak import CloakSpec, SceneLayout, cloak_scene, derive_design, object_scene
 from origami_core.runner import run_case
+from tests.pins import pin
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "cloak_design.toml"
 
@@ -38,15 +40,19 @@ def _s_from_grid(scene, ppw, h_plate, step):
 
 
 def test_best_design_recomputed_independently(study):
+    """The best design rebuilt from its spec and solved on a different mesh (ppw 12 and a
+    finer plate mesh, against the study's ppw 8) through the public solve_frequency route,
+    s sampled on a regular grid instead of the metric's observation points."""
     _, s, _ = study
     params = tomllib.loads(CASE.read_text())["params"]
     names = {f.name for f in fields(CloakSpec)}
     spec = CloakSpec(**{k: v for k, v in s["best_spec"].items() if k in names})
     design = derive_design(spec)
     lay = SceneLayout(incidence=np.deg2rad(params["incidence_deg"]))
-    so = _s_from_grid(object_scene(design, lay), s["ppw"], 0.025, 0.05)
-    sc = _s_from_grid(cloak_scene(design, lay, "impedance"), s["ppw"], 0.025, 0.05)
-    # same mesh and solve, different sampling of the observation region: a few per cent
+    assert s["ppw"] != 12.0
+    so = _s_from_grid(object_scene(design, lay), 12.0, 0.02, 0.05)
+    sc = _s_from_grid(cloak_scene(design, lay, "impedance"), 12.0, 0.02, 0.05)
+    # other mesh (the study's ppw 8 -> 10 change is 0.5 %) and other sampling: a few per cent
     assert so == pytest.approx(s["best_s_object"], rel=0.03)
     assert sc == pytest.approx(s["best_s_cloak"], rel=0.03)
     assert sc / so == pytest.approx(s["best_ratio"], rel=0.04)
@@ -55,17 +61,21 @@ def test_best_design_recomputed_independently(study):
 
 def test_design_study_headline(study):
     out, s, ds = study
-    # the paper-geometry reference reproduces the acoustic_cloak result (0.48 at ppw 10;
-    # docs/acoustics.md): the study's reference is the same design, not a new one
-    assert s["reference_ratio"] == pytest.approx(0.476, abs=0.02)
-    # documented headline (docs/acoustics.md, "Design study"): 2.5 cm Miura panels that fill
-    # the layers plus the inertance valley found by the combined search (2.5 mm plates with
-    # the paper's 8 mm holes at 5 cm, matched member) reach the issue's target at 300 Hz /
-    # 45 deg: 0.2956 at ppw 10 (0.2956 at the quick ppw 8), 0.2939 at ppw 18
+    # regression pins of our own output (tests/data/pins.json), not validation: the
+    # paper-geometry reference and the tuned design at the point it was tuned for
+    assert s["reference_ratio"] == pin("cloak_design.quick.reference_ratio")
+    assert s["best_ratio"] == pin("cloak_design.quick.best_ratio")
     assert s["best_stage"].startswith("candidate")
-    assert s["best_ratio"] < 0.3
-    assert s["best_reaches_target"] is True
-    assert s["best_ratio"] < 0.7 * s["reference_ratio"]
+    # scored against the fixed paper-geometry object, the design's cloak is compared with
+    # the larger object's scattering: the ratio is the cloak's s over the reference's
+    assert s["best_ratio_vs_paper_object"] == pytest.approx(
+        s["best_s_cloak"] / s["reference_s_object"], rel=1e-12)
+    # out of sample (quick: the corners of 250..350 Hz x 35..55 deg) the tuned point's ratio
+    # does not hold: the band's worst case is well above it
+    assert s["oos_frequencies_hz"] == [250.0, 350.0] and s["oos_incidences_deg"] == [35.0, 55.0]
+    for name in ("best", "robust_best"):
+        assert s[f"{name}_oos_worst"] >= s[f"{name}_oos_mean"] > 0
+        assert s[f"{name}_oos_worst"] > s[f"{name}_ratio"]
     # ... for an object of nearly the paper's size (H1 0.728 m vs 0.754 m)
     assert s["best_object_height_m"] >= 0.95 * s["reference_object_height_m"]
     # robustness sweep: its 300 Hz / 45 deg entry is the same number
@@ -76,8 +86,6 @@ def test_design_study_headline(study):
     # (the band of the quick run is a subset of the full band, so this implies the full one)
     assert s["robust_ratio_max"] > 0.3
     assert s["robust_best_reaches_target"] is False
-    finite = [w for w in s["candidate_worst_ratio"] if np.isfinite(w)]
-    assert s["robust_best_worst"] == pytest.approx(min(finite + [s["robust_ratio_max"]]))
     assert s["robust_best_worst"] == pytest.approx(float(ds.robust_best_ratio.max()))
     # every design the case accepts keeps the object above 0.7 of the paper's
     assert min(s["candidate_object_height_m"]) >= 0.7 * s["reference_object_height_m"]
@@ -148,6 +156,7 @@ def test_pitch_enters_through_the_inertance():
     from scipy.optimize import brentq
 
     from acoustics.design_study import DesignStudyParams, evaluate_design
+    from acoustics.evaluate import ObjectCache
     from acoustics.unitcell import plate_cell
 
     p = DesignStudyParams(a=0.025, clearance=0.005)
@@ -157,7 +166,7 @@ def test_pitch_enters_through_the_inertance():
                 xtol=1e-7)
     c = derive_design(p.spec(t=t, hole_diameter=0.006, hole_pitch=0.04),
                       build_stack=False).info["c"]
-    lay, opts, cache = p.layout(), p.options(True), {}  # one triangle: one object solve
+    lay, opts, cache = p.layout(), p.options(True), ObjectCache()  # one triangle: one solve
     base, same, other = (evaluate_design(p, lay, opts, t=t, hole_diameter=h, hole_pitch=P,
                                          member_c=c, cache=cache)
                          for h, P in ((0.006, 0.04), (dh, 0.06), (0.006, 0.06)))
