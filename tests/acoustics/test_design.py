@@ -62,7 +62,12 @@ def test_hole_inertance_unit_cell_vs_fok():
     # Fok's interaction formula is an independent route (Allard & Atalla, Eq. 9.28)
     cell = plate_cell("hole", 0.05, 3e-3, 8e-3, 0.05)
     assert cell.ell == pytest.approx(hole_inertance(3e-3, 8e-3, 0.05), rel=0.02)
-    assert hole_end_correction(4e-3, 0.0201) == pytest.approx(0.85 * 4e-3 * 0.7937, rel=1e-3)
+    # Fok's formula as printed (Allard & Atalla Eq. 9.28): 0.85 r (1 - 1.47 sqrt(phi) + 0.47
+    # phi^1.5); at phi = 0.0201 the bracket is 0.79293; the printed two-decimal
+    # coefficients make that arithmetic exact, so only round-off is allowed
+    bracket = 1 - 1.47 * 0.0201**0.5 + 0.47 * 0.0201**1.5
+    assert bracket == pytest.approx(0.79293, abs=5e-6)
+    assert hole_end_correction(4e-3, 0.0201) == pytest.approx(0.85 * 4e-3 * bracket, rel=1e-12)
 
 
 @pytest.mark.parametrize("t,s,rel", [(0.0, 8e-3, 0.01), (3e-3, 0.52e-3, 0.01),
