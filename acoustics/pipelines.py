@@ -32,6 +32,7 @@ from .constants import C0, TIME_CONVENTION, wavenumber
 from .design import equivalent_slit_width, slit_inertance
 from .evaluate import solve_band, solve_point
 from .params import CloakParams
+from .solve import limit_meshes
 from .sweep import METHODS as SWEEP_METHODS
 
 __all__ = ["Cloak", "CloakBandwidth", "CloakDeployment", "AcousticCloakParams", "BandwidthParams",
@@ -112,10 +113,10 @@ class Cloak(Pipeline):
         return derive_design(p.spec()).stack
 
     def run(self, p: AcousticCloakParams, ctx: RunContext) -> PipelineResult:
+        limit_meshes(not ctx.yes)  # --yes lifts the mesh-size guard (acoustics.solve)
         t0 = time.perf_counter()
         design = derive_design(p.spec())
         lay = p.layout()
-        self._design, self._layout = design, lay
         lines, holes, _ = plate_polylines(design)
         opts = p.options(ctx.quick)
         f = p.frequency
@@ -161,7 +162,7 @@ class Cloak(Pipeline):
         if scan is not None:
             summary.update(scan_best_ratio=float(np.nanmin(scan["ratio_all"])),
                            scan_best=scan["best"])
-        ds = self._dataset(grids, summary, models, p)
+        ds = self._dataset(grids, summary, models, p, design, lay)
         figs = dict(fields=figures.fields_figure(ds, design, lines),
                     geometry=figures.geometry_figure(design, lines, holes, summary),
                     models=figures.models_figure(summary, models))
@@ -199,10 +200,10 @@ class Cloak(Pipeline):
                     best=dict(parameter=best[0], value=best[1], ratio=best[2],
                               object_height_m=best[3], half_base_m=best[4]))
 
-    def _dataset(self, grids, summary, models, p):
+    def _dataset(self, grids, summary, models, p, design, lay):
         ref = grids["object"]
         X, Y = np.meshgrid(ref.x.values, ref.y.values)
-        scene0 = object_scene(self._design, self._layout)
+        scene0 = object_scene(design, lay)
         k = wavenumber(p.frequency)
         ground = scene0.background(X, Y, k)
         incident = scene0.incident(X, Y, k)
@@ -301,6 +302,7 @@ class CloakBandwidth(Pipeline):
         return derive_design(p.spec()).stack
 
     def run(self, p: BandwidthParams, ctx: RunContext) -> PipelineResult:
+        limit_meshes(not ctx.yes)  # --yes lifts the mesh-size guard (acoustics.solve)
         t0 = time.perf_counter()
         nf = min(p.n_frequencies, 3) if ctx.quick else p.n_frequencies
         na = min(p.n_incidence, 3) if ctx.quick else p.n_incidence
@@ -393,6 +395,7 @@ class CloakDeployment(Pipeline):
         return derive_design(p.spec()).stack
 
     def run(self, p: DeploymentParams, ctx: RunContext) -> PipelineResult:
+        limit_meshes(not ctx.yes)  # --yes lifts the mesh-size guard (acoustics.solve)
         t0 = time.perf_counter()
         thetas = np.array(sorted(p.thetas))
         if ctx.quick:
