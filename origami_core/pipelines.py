@@ -145,14 +145,19 @@ class Kinematics(Pipeline):
         if len(p.design_gamma_bounds) % 2:
             raise ValueError(f"design_gamma_bounds_deg has {len(p.design_gamma_bounds)} "
                              "entries: give (lo, hi) pairs")
-        ranged = {}  # the fraction over each stated gamma range (midpoint samples of gamma)
+        # the fraction over each stated gamma range: one mask on the midpoints of n_gamma
+        # equal gamma cells of (0, 90) deg, averaged over the cells inside each range (exact
+        # cell cover where the bounds are multiples of the cell width, 2 deg by default)
+        gm = (np.arange(n_gamma) + 0.5) * (np.pi / 2) / n_gamma
+        masks = {r: design_fraction(p.a, p.b, gm, eta, r * p.a)[0] for r in p.design_d_ratios}
+        ranged = {}
         for g1, g2 in zip(p.design_gamma_bounds[::2], p.design_gamma_bounds[1::2],
                           strict=True):
-            gm = g1 + (np.arange(n_gamma) + 0.5) * (g2 - g1) / n_gamma
-            for r in p.design_d_ratios:
+            sel = (gm >= g1) & (gm <= g2)
+            for r, mask in masks.items():
                 key = (f"design_fraction_d{r:g}a_gamma{np.rad2deg(g1):.4g}"
                        f"-{np.rad2deg(g2):.4g}")
-                ranged[key] = float(design_fraction(p.a, p.b, gm, eta, r * p.a)[1])
+                ranged[key] = float(mask[:, sel].mean()) if sel.any() else None
         pr_case, reach_case = packing_ratio_grid(cell, p.eta, p.d, m=p.block_m, n=p.block_n,
                                                  n_layers=p.block_layers)
         edge = flat_foldable_lower_edge(cell, p.d)
