@@ -21,15 +21,21 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+import xarray as xr
 from numpy.typing import ArrayLike, NDArray
 
-from ..kinematics import sway_angle
+from ..geometry import Link, MiuraCell
+from ..kinematics import classify, sway_angle
 from ..stack import Stack
 from .materials import MYLAR, PAPERBOARD, Material
-from .mesh import StackMesh, fixed_dofs, mesh_stack, rigid_state
+from .mesh import StackMesh, fixed_dofs, mesh_stack
 from .solvers import PathResult, mgdcm
+
+if TYPE_CHECKING:
+    from .pipelines import FoldingPathsParams
 
 # perturbation nodes: (layer, i offset or "nx", j offset), j offsets odd
 PERTURB = {
@@ -42,7 +48,8 @@ PERTURB = {
 }
 
 __all__ = ["FoldingSetup", "folding_setup", "folding_supports", "fold_path", "FoldPath",
-           "rigid_velocity", "flat_buckling", "FlatBuckling", "miura_misfit"]
+           "rigid_velocity", "flat_buckling", "FlatBuckling", "miura_misfit",
+           "folding_paths_study", "FoldingPathsStudy", "FoldingRun"]
 
 Array = NDArray[np.float64]
 
@@ -133,7 +140,7 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
     pert_nodes = np.array([mesh.node(k, i, j) for k, i, j in pert])
     # direction: rigid displacement of those vertices from flat to a slightly folded state
     th = theta0 + np.deg2rad(probe_deg)
-    s1 = rigid_state(stack, th, beta=beta0, check_contact=False)
+    s1 = stack.state(th, beta0, check_contact=False, on_path=False)
     X1 = []
     for k, i, j in pert:
         vij = mesh.layer_vertex_ij[k]
@@ -211,8 +218,8 @@ def fold_path(setup: FoldingSetup, n_steps: int = 200, lam0: float = 0.2,
 def rigid_velocity(setup: FoldingSetup, theta: float | None = None, h: float = 1e-6) -> Array:
     """Rigid-folding velocity dX/dtheta (n_nodes, 3) [m/rad] of every mesh node.
 
-    One-sided difference of the core's rigid states (``Stack.state`` through
-    :func:`rigid_state`, link nodes included) at ``theta`` (default: the mesh's
+    One-sided difference of the core's rigid states (``Stack.state``, link nodes
+    included) at ``theta`` (default: the mesh's
     reference state), with the supported node (0, 0) held: the displacement
     direction of a folding Miura that the paper's perturbation follows.
     """
@@ -318,3 +325,147 @@ def miura_misfit(mesh: StackMesh, x: Array, layer: int = 0) -> float:
     best = minimize_scalar(lambda t: float(rms(t)), bounds=(lo, hi), method="bounded",
                            options=dict(xatol=1e-7))
     return float(min(best.fun, r[k]) / cell.a)
+
+
+# ---------------------------------------------------------------- the folding_paths study
+def _is_double_branch(eta: float) -> bool:
+    """eta = 90 deg: the double-branch design whose paths start on the sway branch."""
+    return abs(eta - np.pi / 2) < 1e-9
+
+
+@dataclass
+class FoldingRun:
+    """One elastic folding path of :func:`folding_paths_study` and what its summary reads.
+
+    ``name`` ("eta=60", "eta=60,KB=10", "eta=90,E=0.5E0"), ``eta`` [rad], ``E_factor``
+    (E / E0 of the scaled moduli), ``fold`` the path; ``locking_angle`` [rad] of the
+    rigid design; ``max_beta_deviation`` [rad]: max |beta - beta_rigid| up to locking;
+    ``max_miura_misfit`` [-]: the bottom sheet's largest distance from a rigid Miura
+    over 12 increments before locking (None for eta = 90 deg); ``transition``: the
+    increment of the sway-to-fold limit point (eta = 90 deg; None where there is none)
+    and ``misfit_at_transition`` [-] there.
+    """
+
+    name: str
+    eta: float
+    E_factor: float
+    fold: FoldPath
+    locking_angle: float
+    max_beta_deviation: float
+    max_miura_misfit: float | None
+    transition: int | None
+    misfit_at_transition: float | None
+
+
+@dataclass
+class FoldingPathsStudy:
+    """The result of :func:`folding_paths_study`: the Dataset of all paths, the paths
+    (:class:`FoldingRun`), the linear buckling of the flat assembly per eta [rad] and the
+    study's wall time [s] (paths only)."""
+
+    dataset: xr.Dataset
+    runs: list[FoldingRun]
+    flat: dict[float, FlatBuckling]
+    wall_s: float
+
+
+def _folding_run(name: str, eta: float, e_factor: float, fp: FoldPath, cell: MiuraCell,
+                 link: Link) -> FoldingRun:
+    """Compare a path with the rigid design: deviation, misfit, transition."""
+    lock = classify(cell, link).locking_angle
+    before = fp.theta <= lock  # past self-locking the layers would interpenetrate
+    dev = float(np.abs(fp.beta - fp.beta_rigid)[before].max())
+    misfit = k_tr = at_tr = None
+    if not _is_double_branch(eta):  # is the bottom sheet still a rigid Miura?
+        ks = np.unique(np.linspace(0, np.flatnonzero(before)[-1], 12).astype(int))
+        misfit = max(miura_misfit(fp.mesh, fp.path.x[k]) for k in ks)
+    else:
+        k_tr = fp.transition_increment()
+        at_tr = None if k_tr is None else miura_misfit(fp.mesh, fp.path.x[k_tr])
+    return FoldingRun(name=name, eta=eta, E_factor=e_factor, fold=fp,
+                      locking_angle=float(lock), max_beta_deviation=dev,
+                      max_miura_misfit=misfit, transition=k_tr, misfit_at_transition=at_tr)
+
+
+def _pad(a: ArrayLike, n: int) -> Array:
+    """``a`` padded with NaN to length ``n``."""
+    out = np.full(n, np.nan)
+    out[: len(a)] = a
+    return out
+
+
+def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPathsStudy:
+    """The elastic folding paths of the ``folding_paths`` pipeline (Sec. "Elastic folding
+    paths", Fig. FoldingPaths): one MGDCM path per eta of ``p.etas`` (eta = 90 deg from
+    its flat sway state), the eta != 90 deg paths again with the sheets' K_B x
+    ``p.sens_sheet_bending``, the eta = 90 deg path for each E factor, and the linear
+    buckling of the flat assembly per eta.  ``quick``: at most 40 (450 at eta = 90 deg)
+    increments and every other E factor.
+    """
+    t0 = time.perf_counter()
+    cell = MiuraCell(p.a, p.b, p.gamma)
+    n_steps = min(p.n_steps, 40) if quick else p.n_steps
+    sheet0 = Material(p.E1, p.nu, p.t1)
+    link0 = Material(p.E2, p.nu, p.t)
+    n_steps_90 = min(p.n_steps_90, 450) if quick else p.n_steps_90
+
+    def path(eta: float, f: float = 1.0, kb: float = 1.0) -> FoldPath:
+        st = Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t))
+        sm = sheet0.scaled(f) if p.E_scaled in ("sheets", "both") else sheet0
+        lm = link0.scaled(f) if p.E_scaled in ("links", "both") else link0
+        if _is_double_branch(eta):
+            # double branch: start flat on the sway branch (rigid, stress-free); its
+            # sway-to-fold snap-back needs smaller steps than lam0 = 0.2 (with 0.2 the
+            # path after the snap depends on the step: docs/mechanics.md)
+            setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
+                                  perturb=p.perturb, beta0=p.beta0_90)
+            return fold_path(setup, n_steps=n_steps_90, lam0=p.lam0_90, theta_max=p.theta_max)
+        setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
+                              perturb=p.perturb, theta0=p.theta0, sheet_bending_factor=kb)
+        return fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
+
+    runs = [(f"eta={np.rad2deg(eta):g}", float(eta), 1.0, path(float(eta))) for eta in p.etas]
+    if p.sens_sheet_bending != 1.0:
+        runs += [(f"eta={np.rad2deg(eta):g},KB={p.sens_sheet_bending:g}", float(eta), 1.0,
+                  path(float(eta), kb=p.sens_sheet_bending))
+                 for eta in p.etas if not _is_double_branch(eta)]
+    if any(_is_double_branch(e) for e in p.etas):
+        for f in (p.E_factors[::2] if quick else p.E_factors):
+            if f != 1.0:
+                runs.append((f"eta=90,E={f:g}E0", np.pi / 2, f, path(np.pi / 2, f)))
+    n = max(len(r[3].theta) for r in runs)
+    ds = xr.Dataset(
+        {
+            "theta": (("path", "step"), np.rad2deg([_pad(r[3].theta, n) for r in runs]),
+                      dict(units="deg", long_name="fold angle of the bottom sheet")),
+            "beta": (("path", "step"), np.rad2deg([_pad(r[3].beta, n) for r in runs]),
+                     dict(units="deg", long_name="mean link rotation angle")),
+            "beta_rigid": (("path", "step"),
+                           np.rad2deg([_pad(r[3].beta_rigid, n) for r in runs]),
+                           dict(units="deg", long_name="rigid-path beta at that theta")),
+            "beta_spread": (("path", "step"),
+                            np.rad2deg([_pad(r[3].beta_spread, n) for r in runs]),
+                            dict(units="deg", long_name="max - min beta over the links")),
+            "force": (("path", "step"), [_pad(r[3].lam, n) for r in runs],
+                      dict(units="N", long_name="folding force per load node")),
+            "delta": (("path", "step"), [_pad(r[3].delta, n) for r in runs],
+                      dict(units="m", long_name="mean displacement along -x")),
+            "iterations": (("path", "step"),
+                           [_pad(r[3].path.iterations.astype(float), n) for r in runs],
+                           dict(units="1", long_name="MGDCM iterations")),
+        },
+        coords={"path": [r[0] for r in runs], "step": np.arange(n),
+                "eta": ("path", [np.rad2deg(r[1]) for r in runs], dict(units="deg")),
+                "E_factor": ("path", [r[2] for r in runs])},
+    )
+    wall = time.perf_counter() - t0
+    ds.attrs.update(solver="MGDCM", wall_s=wall, supports=p.supports, perturb=p.perturb,
+                    messages="; ".join(f"{r[0]}: {r[3].path.message}" for r in runs))
+    done = [_folding_run(name, eta, f, fp, cell, Link(eta, p.d, p.w, p.t))
+            for name, eta, f, fp in runs]
+    # why the exactly flat start fails (docs/mechanics.md): linear buckling of the
+    # flat assembly under the folding load, against the pure Miura folding field
+    flat = {float(eta): flat_buckling(folding_setup(
+        Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t)), sheet=sheet0, link=link0,
+        supports=p.supports, perturb=p.perturb, theta0=0.0)) for eta in p.etas}
+    return FoldingPathsStudy(dataset=ds, runs=done, flat=flat, wall_s=wall)

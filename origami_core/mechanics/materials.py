@@ -46,6 +46,7 @@ class Material:
     @property
     def D(self) -> float:
         """Plate bending rigidity E t^3 / (12 (1 - nu^2)) [N m]."""
+        # Eq. FBStiffness: the factor E t^3 / (12 (1 - nu^2)) of K_F and K_B
         return self.E * self.t**3 / (12.0 * (1.0 - self.nu**2))
 
     def scaled(self, factor: float) -> Material:
@@ -61,11 +62,13 @@ MYLAR = Material(E=4.0e9, nu=0.3, t=0.6e-3)  # links of the prototype
 def fold_stiffness(L_F: ArrayLike, mat: Material, l_star_over_t: float = L_STAR_OVER_T) -> Array:
     """Rotational stiffness of folding hinges of length ``L_F`` [m] -> [N m / rad]."""
     check_range("l_star_over_t", l_star_over_t, 0.0, lo_open=True)
+    # Eq. FBStiffness: K_F = (L_F / L*) E t^3 / (12 (1 - nu^2)), L* = l_star_over_t t
     return np.asarray(L_F, dtype=float) / (l_star_over_t * mat.t) * mat.D
 
 
 def bend_stiffness(L_B: ArrayLike, mat: Material) -> Array:
     """Rotational stiffness of bending hinges of length ``L_B`` [m] -> [N m / rad]."""
+    # Eq. FBStiffness: K_B = (L_B / t)^(1/3) E t^3 / (12 (1 - nu^2)) (the paper's mu read as nu)
     return (np.asarray(L_B, dtype=float) / mat.t) ** (1.0 / 3.0) * mat.D
 
 
@@ -88,7 +91,8 @@ def triangle_bar_stiffness(p: Array, E: ArrayLike, nu: ArrayLike, t: ArrayLike) 
     if np.any(area <= 0.0):
         raise ValueError("triangle_bar_stiffness: a triangle has zero area")
     perim = Ls.sum(axis=1)
-    h = 2.0 * area[:, None] / Ls
+    h = 2.0 * area[:, None] / Ls  # altitude onto the bar
+    # Eq. BarArea: A = 0.36 S t / (C (1 - nu)) (h / L_S)^(1/3), K_S = E A / L_S
     A = 0.36 * area[:, None] * t[:, None] / (perim[:, None] * (1.0 - nu[:, None])) \
         * (h / Ls) ** (1.0 / 3.0)
     return E[:, None] * A / Ls

@@ -19,8 +19,8 @@ be pinned down from the text, see docs/mechanics.md):
   :mod:`origami_core.mechanics.materials` (Eqs. FBStiffness, BarArea).
 
 All geometry comes from the core: lattice vertices and link corners from
-:meth:`Stack.state` (rigid folding path), the side on which a link leans from
-:func:`origami_core.kinematics.top_offset`.
+:meth:`Stack.state` (the rigid folding path, or with ``on_path=False`` a given link
+angle), the side on which a link leans from the rigid path's link corners.
 """
 
 from __future__ import annotations
@@ -31,8 +31,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import Delaunay
 
-from ..geometry import Link, MiuraCell, check_theta
-from ..kinematics import sway_angle, top_offset
+from ..geometry import Link, MiuraCell
+from ..kinematics import sway_angle
 from ..stack import Sheet, Stack, StackState
 from ..validation import check_count, check_range
 from .materials import (
@@ -46,31 +46,10 @@ from .materials import (
 )
 from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, BarHingeModel
 
-__all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "rigid_state", "SUPPORTS", "fixed_dofs"]
+__all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "SUPPORTS", "fixed_dofs"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-
-
-def rigid_state(stack: Stack, theta: float, beta: float | None = None,
-                check_contact: bool = True) -> StackState:
-    """The stack on its rigid path at ``theta`` (``beta`` defaults to the rigid beta).
-
-    With ``check_contact=False`` a fold angle past the self-locking angle is
-    allowed (the layers then interpenetrate; the bar-and-hinge model does not
-    model contact).  The state is built from the core's ``top_offset``.
-    """
-    if check_contact and beta is None:
-        return stack.state(theta)
-    th = float(check_theta(theta))
-    b = float(sway_angle(stack.cell, stack.link, th)) if beta is None else float(beta)
-    betas = np.full(stack.n_gaps, b)
-    off = (top_offset(stack.cell, stack.link, th, betas) if stack.n_gaps
-           else np.zeros((0, 3)))
-    off = np.atleast_2d(off).reshape(-1, 3)
-    if abs(stack.link.eta - np.pi / 2) < 1e-12 and stack.n_gaps:
-        off[:, 0] = 0.0
-    return StackState(stack, th, betas, off)
 
 
 @dataclass
@@ -168,6 +147,7 @@ class StackMesh:
         nrm, y1 = _frame(x[self.link_panels[:, 0]], o, p)
         y1 *= self.link_sign[:, None]
         e = r - o
+        # Eq. Local_Disp: o -> r = (0, d cos beta, d sin beta) in the panel frame (x1, y1, z1)
         return np.arctan2(np.einsum("ni,ni->n", e, nrm), np.einsum("ni,ni->n", e, y1))
 
 
@@ -264,7 +244,7 @@ def _lean_directions(stack: Stack, corners: Array, o: Array, p: Array) -> Array:
         b = float(sway_angle(stack.cell, stack.link, th))
         if abs(np.cos(b)) < 0.05:
             continue
-        s1 = rigid_state(stack, th, check_contact=False)
+        s1 = stack.state(th, check_contact=False)
         lv = s1.link_vertices
         gaps = np.array([s.gap for s in stack.sites])
         idx = [(s.i, s.j) for s in stack.sites]
@@ -625,8 +605,8 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
     beta : link angle of the reference state [rad] (default: the rigid path).
     """
     r = int(check_count("refine", refine, 1))
-    st = rigid_state(stack, theta, beta=beta, check_contact=check_contact)
-    flat = rigid_state(stack, 0.0, check_contact=False)
+    st = stack.state(theta, beta, check_contact=check_contact, on_path=False)
+    flat = stack.state(0.0, check_contact=False)
     n_links = len(stack.sites)
     lat = _lattice(stack, r)
     link_nodes = lat.n_nodes + np.arange(4 * n_links, dtype=np.int64).reshape(-1, 4)

@@ -213,6 +213,7 @@ class BarHingeModel:
         L = bar_lengths(x, self.bars)[0]
         phi = dihedral_angles(x, self.hinges)[0]
         dphi = wrap_to_pi(phi - self.phi0)
+        # Eq. StrainEnergy: sum K_F,B/2 (phi - phi0)^2 + sum K_S/2 (L - L0)^2 (no load term)
         return float(0.5 * np.sum(self.k_bar * (L - self.L0) ** 2)
                      + 0.5 * np.sum(self.k_hinge * dphi**2))
 
@@ -220,6 +221,7 @@ class BarHingeModel:
         """grad U [N], flat (n_dof,)."""
         L, gL = bar_lengths(x, self.bars, 1)
         phi, gp = dihedral_angles(x, self.hinges, 1)
+        # Eq. StrainEnergy, gradient: K_S (L - L0) dL/dx + K (phi - phi0) dphi/dx
         fb = (self.k_bar * (L - self.L0))[:, None] * gL
         fh = (self.k_hinge * wrap_to_pi(phi - self.phi0))[:, None] * gp
         return (np.bincount(self._bar_dofs.ravel(), fb.ravel(), self.n_dof)
@@ -250,6 +252,7 @@ class BarHingeModel:
         nh = self.hinges.shape[0]
         xT = np.ascontiguousarray(x.T)
         e, L, sb = self._bars(xT)
+        # Eq. StrainEnergy, Hessian: hinges k g g^T + s H, bars k e e^T + (s / L)(I - e e^T)
         with blas_threads(1):  # the hinge tangent's matrix product: one thread
             phi, gp, sh, hinge_blocks = hinge_spring_tangent(
                 xT, self.hinges, self.k_hinge, self.phi0, geometric, work=w.hinge, hT=w.hT)
@@ -277,6 +280,7 @@ class BarHingeModel:
         geo = HingeGeometry(xT, self.hinges, w.hT)
         phi = geo.angle()
         gp = geo.gradient()
+        # Eq. StrainEnergy, gradient (as internal_force)
         sh = self.k_hinge * wrap_to_pi(phi - self.phi0)
         return self._assemble_force(w, sh, gp, sb, e)
 

@@ -30,9 +30,12 @@ the in-plane compliance has no x-y coupling, so ``K_x = K_y`` is an isotropic
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+import xarray as xr
 from numpy.typing import NDArray
 
 from ..geometry import Link, MiuraCell, check_theta
@@ -43,9 +46,13 @@ from .materials import MYLAR, PAPERBOARD, Material
 from .mesh import SUPPORTS, StackMesh, fixed_dofs, mesh_stack
 from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK
 
+if TYPE_CHECKING:
+    from .pipelines import StiffnessParams
+
 __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS",
            "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup",
-           "locked_response", "locked_mesh", "energy_shares", "ENERGY_GROUPS"]
+           "locked_response", "locked_mesh", "energy_shares", "ENERGY_GROUPS",
+           "stiffness_study", "StiffnessStudy", "EtaStarSearch"]
 
 Array = NDArray[np.float64]
 
@@ -298,3 +305,230 @@ def eta_sweep(cell: MiuraCell, eta: Array, theta: float, d: float, w: float = 0.
     eta = np.atleast_1d(np.asarray(eta, dtype=float))
     return np.array([locked_stiffness(cell, Link(float(e), d, w, t), theta, **kw).compliance
                      for e in eta])
+
+
+# ---------------------------------------------------------------- the stiffness study
+class EtaStarSearch:
+    """eta* and K* of the locked basic assembly, refined on a search grid of eta.
+
+    ``params``: a :class:`~origami_core.mechanics.pipelines.StiffnessParams` (geometry,
+    materials and the open choices); ``step`` [rad]: the grid spacing over (0, 90] deg.
+    Every call may override the cell, the fold angle ``theta`` [rad], the link ``d``, ``w``,
+    ``t`` [m] and any keyword of :func:`locked_stiffness` (supports, locks, ...).
+    """
+
+    def __init__(self, params: StiffnessParams, step: float) -> None:
+        p = self.params = params
+        self.cell = MiuraCell(p.a, p.b, p.gamma)
+        self.base = dict(supports=p.supports, locks=p.locks, lock_factor=p.lock_factor,
+                         sheet_bending_factor=p.sheet_bending_factor,
+                         u=(p.u1, p.u2), v=p.v, sheet=Material(p.E1, p.nu, p.t1))
+        self.grid = np.arange(step, np.pi / 2 + 1e-12, step)
+
+    def link_material(self, t: float) -> Material:
+        """The links' material at thickness ``t`` [m]."""
+        return Material(self.params.E2, self.params.nu, t)
+
+    def sweep(self, eta: Array, cell: MiuraCell | None = None, theta: float | None = None,
+              d: float | None = None, w: float | None = None, t: float | None = None,
+              **over) -> Array:
+        """Compliance matrices (n_eta, 3, 3) [m/N] over ``eta`` [rad] (:func:`eta_sweep`)."""
+        p = self.params
+        t = p.t if t is None else t
+        return eta_sweep(self.cell if cell is None else cell, eta,
+                         p.theta if theta is None else theta, p.d if d is None else d,
+                         p.w if w is None else w, t, link_material=self.link_material(t),
+                         **{**self.base, **over})
+
+    def star(self, coarse: bool = False, **over) -> tuple[float, float]:
+        """(eta* [rad], K* [N/m]) on the search grid (every other point with ``coarse``);
+        NaN where fewer than two grid points mesh or K_x and K_y do not cross."""
+        ok, rows = [], []
+        for e in self.grid[1::2] if coarse else self.grid:  # coarse: the exponent fits
+            try:
+                rows.append(self.sweep([e], **over)[0])
+                ok.append(e)
+            except ValueError:  # wide links do not fit the panel at this eta: drop it
+                pass
+        if len(ok) < 2:
+            return np.nan, np.nan
+        grid, Cs = np.array(ok), np.array(rows)
+        try:  # a choice with no K_x = K_y crossing gives NaN (reported)
+            ip = isotropic_point(grid, 1 / Cs[:, 0, 0], 1 / Cs[:, 1, 1])
+        except ValueError:
+            return np.nan, np.nan
+        return ip.eta, ip.K
+
+    def exponent(self, name: str, factors: Array, rows: list[tuple[str, str, float, float]],
+                 tag: str = "", **over) -> float:
+        """Log-log slope of K* against the link's ``name`` ("d", "w" or "t") scaled by
+        ``factors``; each K* is appended to ``rows`` as ("scale_<name><tag>", value, NaN, K*)."""
+        p = self.params
+        vals = {"d": p.d, "w": p.w, "t": p.t}[name] * factors
+        ks = np.array([self.star(**{name: float(v)}, coarse=True, **over)[1] for v in vals])
+        ok = np.isfinite(ks)
+        for v, kk in zip(vals, ks, strict=True):
+            rows.append((f"scale_{name}{tag}", f"{v:g}", np.nan, kk))
+        return (float(np.polyfit(np.log(vals[ok]), np.log(ks[ok]), 1)[0])
+                if ok.sum() >= 2 else float("nan"))
+
+
+@dataclass
+class StiffnessStudy:
+    """The result of :func:`stiffness_study`: its Dataset and the numbers the summary reads.
+
+    ``eta`` [rad], ``K`` (n_eta, 3) [N/m]; ``coarse``: the K_x = K_y crossings on the eta
+    grid; ``eta_star`` [rad], ``K_star`` [N/m] refined on the search grid; ``K_xy_all``
+    (n_eta, n_phi) [N/m]; ``reachable`` (n_eta,): theta within the locking angle;
+    ``coupling`` at eta*; ``energy_shares`` {"x", "y": :func:`energy_shares`};
+    ``gammas`` [rad] with ``eta_star_gamma`` [rad] and ``K_star_gamma`` [N/m];
+    ``sensitivity``: rows (parameter, value, eta* [rad], K* [N/m]); ``exponents`` and
+    ``exponents_stiff`` (the sheets' K_B times ``stiff_factor``): K* ~ d, w, t;
+    ``K_star_over_K_xy_max_theta`` {theta [deg]: K* / max K_xy over all eta};
+    ``wall_s`` [s].
+    """
+
+    dataset: xr.Dataset
+    eta: Array
+    K: Array
+    coarse: IsotropicPoint
+    eta_star: float
+    K_star: float
+    K_xy_all: Array
+    reachable: NDArray[np.bool_]
+    coupling: float
+    energy_shares: dict[str, dict[str, float]]
+    gammas: Array
+    eta_star_gamma: Array
+    K_star_gamma: Array
+    sensitivity: list[tuple[str, str, float, float]]
+    exponents: dict[str, float]
+    exponents_stiff: dict[str, float]
+    stiff_factor: float | None
+    K_star_over_K_xy_max_theta: dict[float, float]
+    wall_s: float
+
+
+def _sensitivity(search: EtaStarSearch, quick: bool
+                 ) -> tuple[list[tuple[str, str, float, float]], dict[str, float],
+                            dict[str, float], float | None]:
+    """eta* and K* under each open choice, and the K* exponents of d, w, t (rows,
+    exponents, exponents with stiff sheet panels, their K_B factor)."""
+    p = search.params
+    star = search.star
+    rows: list[tuple[str, str, float, float]] = []
+    for th in p.sens_theta[::2] if quick else p.sens_theta:
+        rows.append(("theta_deg", f"{np.rad2deg(th):g}", *star(theta=th)))
+    for s in (("axis", "clamped") if quick else ("axis", "edge", "corner", "clamped")):
+        rows.append(("supports", s, *star(supports=s)))
+    for lk in (("a_line", "all") if quick else ("a_line", "mixed_j1", "mixed_j2", "all",
+                                                "none")):
+        rows.append(("locks", lk, *star(locks=lk)))
+    for lf in (p.sens_lock_factor[::2] if quick else p.sens_lock_factor):
+        rows.append(("lock_factor", f"{lf:g}", *star(lock_factor=lf)))
+    for u1 in p.sens_u1:
+        rows.append(("u1", f"{u1:.3g}", *star(u=(u1, 1 - u1))))
+    for sb in (p.sens_sheet_bending[-1:] if quick else p.sens_sheet_bending):
+        rows.append(("sheet_bending_factor", f"{sb:g}", *star(sheet_bending_factor=sb)))
+    facs = np.array(p.scale_factors)
+    exps = {name: search.exponent(name, facs, rows) for name in ("d", "w", "t")}
+    exps_stiff: dict[str, float] = {}
+    stiff = None
+    if p.sens_sheet_bending and not quick:
+        stiff = max(p.sens_sheet_bending)
+        exps_stiff = {name: search.exponent(name, facs, rows, f"_kb{stiff:g}",
+                                            sheet_bending_factor=stiff)
+                      for name in ("d", "w", "t")}
+    return rows, exps, exps_stiff, stiff if exps_stiff else None
+
+
+def stiffness_study(p: StiffnessParams, quick: bool = False) -> StiffnessStudy:
+    """The locked-stiffness study of the ``stiffness`` pipeline (Sec. "Directional stiffness").
+
+    K_x, K_y, K_z over eta, eta* and K* (refined on a search grid), the polar K_xy, the
+    energy shares at eta*, eta*(gamma), and (``p.sensitivity``) eta* and K* under each open
+    choice and the K* exponents of d, w, t.  ``quick``: 37 eta samples, a 3 deg search
+    grid and every other sensitivity value.
+    """
+    from ..kinematics import locking_angle_grid
+
+    t0 = time.perf_counter()
+    search = EtaStarSearch(p, np.deg2rad(3.0) if quick else p.search_step)
+    cell = search.cell
+    eta = np.linspace(0.0, np.pi, min(p.n_eta, 37) if quick else p.n_eta)
+    C = search.sweep(eta)
+    K = 1.0 / np.einsum("nii->ni", C)
+    coarse = isotropic_point(eta, K[:, 0], K[:, 1])
+    eta_star, K_star = search.star()  # refined on the search grid
+    C_star = search.sweep([eta_star])[0]
+    phi = np.linspace(0.0, 2 * np.pi, 73)
+    polar_eta = np.array(sorted(set(np.round(list(p.polar_eta) + [eta_star], 12))))
+    Kxy = polar_stiffness(search.sweep(polar_eta), phi)
+    Kxy_all = polar_stiffness(C, phi)
+    coupling = abs(0.5 * (C_star[0, 1] + C_star[1, 0])) / np.sqrt(C_star[0, 0] * C_star[1, 1])
+    # where the strain energy goes at eta* (why the K* exponents differ from the paper's)
+    shares = {ax: energy_shares(cell, Link(eta_star, p.d, p.w, p.t), p.theta, i,
+                                link_material=search.link_material(p.t), **search.base)
+              for i, ax in enumerate("xy")}
+    gammas = np.array(p.gammas[::3] if quick else p.gammas)
+    gs = [search.star(cell=MiuraCell(p.a, p.b, float(g))) for g in gammas]
+    eta_g = np.array([s[0] for s in gs])
+    K_g = np.array([s[1] for s in gs])
+    rows, exps, exps_stiff, stiff = (_sensitivity(search, quick) if p.sensitivity
+                                     else ([], {}, {}, None))
+    # a self-locking design cannot deploy past its locking angle: at a larger theta
+    # the rigid state interpenetrates (no contact model), so such points are flagged
+    lock = locking_angle_grid(cell, eta, p.d)
+    reach = p.theta <= lock + 1e-12
+    ds = xr.Dataset(
+        {
+            "K_x": ("eta", K[:, 0], dict(units="N/m", long_name="stiffness along x")),
+            "K_y": ("eta", K[:, 1], dict(units="N/m", long_name="stiffness along y")),
+            "K_z": ("eta", K[:, 2], dict(units="N/m", long_name="stiffness along z")),
+            "locking_angle": ("eta", np.rad2deg(lock), dict(
+                units="deg", long_name="self-locking angle (90: flat-foldable)")),
+            "reachable": ("eta", reach, dict(
+                long_name="theta <= locking angle (else the rigid state interpenetrates)")),
+            "compliance": (("eta", "axis", "load"), C,
+                           dict(units="m/N", long_name="mean top-node displacement per N")),
+            "K_xy": (("eta_polar", "phi"), Kxy,
+                     dict(units="N/m", long_name="in-plane stiffness by load direction")),
+            "eta_star_gamma": ("gamma", np.rad2deg(eta_g),
+                               dict(units="deg", long_name="isotropic link orientation")),
+            "K_star_gamma": ("gamma", K_g, dict(units="N/m",
+                                                long_name="isotropic in-plane stiffness")),
+        },
+        coords={
+            "eta": ("eta", np.rad2deg(eta), dict(units="deg", long_name="link orientation")),
+            "axis": ["x", "y", "z"], "load": ["x", "y", "z"],
+            "eta_polar": ("eta_polar", np.rad2deg(polar_eta), dict(units="deg")),
+            "phi": ("phi", np.rad2deg(phi), dict(units="deg", long_name="load direction")),
+            "gamma": ("gamma", np.rad2deg(gammas), dict(units="deg")),
+        },
+    )
+    if rows:
+        ds["sens_eta_star"] = ("run", np.rad2deg([r[2] for r in rows]),
+                               dict(units="deg", long_name="eta* of the sensitivity run"))
+        ds["sens_K_star"] = ("run", np.array([r[3] for r in rows]),
+                             dict(units="N/m", long_name="K* of the sensitivity run"))
+        ds = ds.assign_coords(run=[f"{r[0]}={r[1]}" for r in rows])
+    n_nodes = locked_mesh(cell, Link(float(eta[0]), p.d, p.w, p.t), p.theta, u=(p.u1, p.u2),
+                          v=p.v).model.n_nodes
+    wall = time.perf_counter() - t0
+    ds.attrs.update(solver="sparse LU (SuperLU), one factorisation per eta, 3 load cases",
+                    mesh_nodes=n_nodes, wall_s=wall, theta_deg=float(np.rad2deg(p.theta)),
+                    supports=p.supports, locks=p.locks, lock_factor=p.lock_factor)
+    # K* / max K_xy over all eta (no reachability filter) at other fold angles too
+    ratio_theta = {}
+    for th_deg in (15.0, 30.0):
+        th = float(np.deg2rad(th_deg))
+        C_th = search.sweep(eta, theta=th)
+        known = [r[3] for r in rows if r[:2] == ("theta_deg", f"{th_deg:g}")]
+        k_th = known[0] if known else search.star(theta=th)[1]
+        ratio_theta[th_deg] = float(k_th / np.nanmax(polar_stiffness(C_th, phi)))
+    return StiffnessStudy(
+        dataset=ds, eta=eta, K=K, coarse=coarse, eta_star=float(eta_star), K_star=float(K_star),
+        K_xy_all=Kxy_all, reachable=reach, coupling=float(coupling), energy_shares=shares,
+        gammas=gammas, eta_star_gamma=eta_g, K_star_gamma=K_g, sensitivity=rows,
+        exponents=exps, exponents_stiff=exps_stiff, stiff_factor=stiff,
+        K_star_over_K_xy_max_theta=ratio_theta, wall_s=wall)

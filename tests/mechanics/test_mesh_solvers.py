@@ -33,9 +33,7 @@ def test_link_nodes_and_beta_come_from_the_core(eta_deg):
     flat = mesh_stack(st, 0.0)
     for th in np.deg2rad([10.0, 35.0]):
         m = mesh_stack(st, th, check_contact=False)
-        from origami_core.mechanics.mesh import rigid_state
-
-        lv = rigid_state(st, th, check_contact=False).link_vertices
+        lv = st.state(th, check_contact=False).link_vertices
         assert np.allclose(m.model.X0[m.link_nodes], lv, atol=1e-14)
         beta = flat.link_angles(m.model.X0)
         assert np.allclose(beta, sway_angle(CELL, st.link, th), atol=1e-10)

@@ -1,5 +1,5 @@
 """Stress tests of the mechanics near the singular configurations: eta -> 90 deg and the
-flat state (issue: "Stress-test near eta = 90 deg and near the flat state")."""
+flat state."""
 
 import numpy as np
 import pytest
