@@ -9,6 +9,7 @@ import xarray as xr
 
 from origami_core.cases import CaseError
 from origami_core.runner import run_case
+from thermal.claims import eq_thermal_r
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
@@ -31,9 +32,9 @@ def test_heat_shield_headline_values(shield):
     run, s = shield
     # layer counts are read from the Stack states
     assert s["N_deployed"] == 7 and s["N_swayed"] == 5 and s["n_links_per_gap"] == 3
-    # Eq. Thermal_R, sigma = 5.7e-8 (paper: 63.71 and 42.47 m^2 K/W, 2 decimals)
-    assert s["R_deployed_m2K_per_W"] == pytest.approx(63.71, abs=0.005)
-    assert s["R_swayed_m2K_per_W"] == pytest.approx(42.47, abs=0.005)
+    # Eq. Thermal_R with the printed inputs (our evaluation; the paper prints no R)
+    assert s["R_deployed_m2K_per_W"] == pytest.approx(eq_thermal_r(7, 3)[0], rel=1e-9)
+    assert s["R_swayed_m2K_per_W"] == pytest.approx(eq_thermal_r(5, 3)[0], rel=1e-9)
     assert s["R_solver_vs_paper_max_rel_diff"] < 1e-10
     # heat load Q = q A = (T1 - T2) A / R
     assert s["Q_deployed_W"] == pytest.approx(347.0 * 249.75 / 63.706, rel=1e-4)
@@ -57,8 +58,8 @@ def test_heat_shield_headline_values(shield):
 
 def test_trade_headline_values(trade):
     run, s = trade
-    assert s["R_paper_N7_n3"] == pytest.approx(63.71, abs=0.005)
-    assert s["R_paper_N5_n3"] == pytest.approx(42.47, abs=0.005)
+    assert s["R_paper_N7_n3"] == pytest.approx(eq_thermal_r(7, 3)[0], rel=1e-9)
+    assert s["R_paper_N5_n3"] == pytest.approx(eq_thermal_r(5, 3)[0], rel=1e-9)
     assert s["R_paper_max_linear_deviation"] < 1e-12
     assert s["n_sway_states"] == 63
     # the swayed 7-layer states with equal open-layer counts differ only through h_c

@@ -1,4 +1,5 @@
-"""Eq. Thermal_R (Sec. "Adjustable heat shield"): the paper's numbers and bad input."""
+"""Eq. Thermal_R (Sec. "Adjustable heat shield") with the paper's printed inputs (the paper
+prints no R), and bad input."""
 
 import numpy as np
 import pytest
@@ -7,19 +8,22 @@ from hypothesis import strategies as st
 
 from origami_core.cases import CaseError
 from thermal import PAPER_SHIELD, paper_fluxes, paper_link_share, paper_resistance
+from thermal.claims import eq_thermal_r
 
 P = PAPER_SHIELD
 
 
 def test_paper_R_deployed_7_layers():
-    # Eq. Thermal_R with the paper's substitution (sigma = 5.7e-8): R(N = 7, n = 3) = 63.71,
-    # printed to 2 decimals -> tolerance half a unit of the last digit
-    assert paper_resistance(7, 3, **P) == pytest.approx(63.71, abs=0.005)
+    # Eq. Thermal_R with the paper's printed inputs (sigma = 5.7e-8): R(N = 7, n = 3).  The
+    # paper prints no R; 63.706 is our evaluation, checked against the hand evaluation of
+    # thermal.claims (only round-off allowed)
+    assert paper_resistance(7, 3, **P) == pytest.approx(eq_thermal_r(7, 3)[0], rel=1e-12)
+    assert paper_resistance(7, 3, **P) == pytest.approx(63.706, abs=5e-4)
 
 
 def test_paper_R_swayed_5_layers():
-    # the 5-layer state after the top two gaps collapse: 42.47 m^2 K/W
-    assert paper_resistance(5, 3, **P) == pytest.approx(42.47, abs=0.005)
+    # the 5-layer state after the top two gaps collapse (our evaluation, not printed)
+    assert paper_resistance(5, 3, **P) == pytest.approx(eq_thermal_r(5, 3)[0], rel=1e-12)
 
 
 def test_R_by_hand():
