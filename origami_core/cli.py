@@ -103,10 +103,11 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .reproduce import headline_text, reproduce
 
     report = reproduce(out=Path(args.out), quick=args.quick, progress=not args.quiet,
                        cases_dir=Path(args.cases) if args.cases else _cases_dir())
+    print(headline_text(report))
     print(report)
     return 0
 

@@ -26,7 +26,8 @@ from .cases import load_case
 from .claims import PAPER_KINDS, Claim, Reported
 from .runner import run_case, write_json
 
-__all__ = ["collect_claims", "collect_reported", "headline", "render_reason", "reproduce"]
+__all__ = ["collect_claims", "collect_reported", "headline", "headline_text", "render_reason",
+           "reproduce"]
 
 log = logging.getLogger("spaced_origami")
 
@@ -190,6 +191,12 @@ def headline(rows: list[dict]) -> dict[str, int]:
             "checks_pass": sum(r["kind"] == "check" and r["status"] == "pass" for r in rows),
             "beyond": sum(r["kind"] == "beyond" for r in rows),
             "beyond_pass": sum(r["kind"] == "beyond" and r["status"] == "pass" for r in rows)}
+
+
+def headline_text(report: Path) -> str:
+    """The headline of a written report (from the claims.json beside ``report``), plain."""
+    h = json.loads((Path(report).parent / "claims.json").read_text())["headline"]
+    return "\n".join(x.replace("**", "") for x in _headline_lines(h))
 
 
 def _headline_lines(h: dict[str, int]) -> list[str]:
