@@ -6,10 +6,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-__all__ = ["fig_beta_theta", "fig_classification_map", "fig_packing_map", "fig_design_space"]
+__all__ = ["beta_theta_figure", "classification_map_figure", "packing_map_figure",
+           "design_space_figure"]
 
 
-def fig_beta_theta(ds: xr.Dataset):
+def beta_theta_figure(ds: xr.Dataset):
     """beta vs theta for several eta (paper Fig. Kinematics(a)), coloured by type as in
     the paper: flat-foldable blue, self-locking gray, double-branch black (0, 180 deg)
     and red (90 deg; its sway branch Path (i) is the vertical line at theta = 0)."""
@@ -48,13 +49,13 @@ def fig_beta_theta(ds: xr.Dataset):
     return fig
 
 
-def fig_classification_map(ds: xr.Dataset):
+def classification_map_figure(ds: xr.Dataset):
     """Locking angle over (eta, d/a); 90 deg = flat-foldable."""
     fig, ax = plt.subplots(figsize=(6, 4))
     lock = ds["locking_angle_map"]
-    pc = ax.pcolormesh(lock["eta"], lock["d_over_a"], lock.T, cmap="viridis", shading="auto",
-                       vmin=0, vmax=90)
-    ax.contour(lock["eta"], lock["d_over_a"], lock.T, levels=[89.999], colors="w",
+    pc = ax.pcolormesh(lock["eta"], lock["link_length_over_a"], lock.T, cmap="viridis",
+                       shading="auto", vmin=0, vmax=90)
+    ax.contour(lock["eta"], lock["link_length_over_a"], lock.T, levels=[89.999], colors="w",
                linewidths=1)
     fig.colorbar(pc, ax=ax, label="self-locking fold angle [deg] (90 = flat-foldable)")
     ax.set_xlabel("link orientation eta [deg]")
@@ -63,11 +64,11 @@ def fig_classification_map(ds: xr.Dataset):
     return fig
 
 
-def fig_packing_map(ds: xr.Dataset):
+def packing_map_figure(ds: xr.Dataset):
     """Packing ratio over (eta, d/a), self-locking designs masked (paper Fig. PackRatio(b))."""
     fig, ax = plt.subplots(figsize=(6, 4))
     pr = ds["packing_ratio_map"].where(ds["flat_foldable_map"])
-    pc = ax.pcolormesh(pr["eta"], pr["d_over_a"], pr.T, cmap="magma", shading="auto")
+    pc = ax.pcolormesh(pr["eta"], pr["link_length_over_a"], pr.T, cmap="magma", shading="auto")
     fig.colorbar(pc, ax=ax, label="packing ratio (85 deg stowed)")
     ax.set_xlabel("link orientation eta [deg]")
     ax.set_ylabel("d / a")
@@ -75,17 +76,17 @@ def fig_packing_map(ds: xr.Dataset):
     return fig
 
 
-def fig_design_space(ds: xr.Dataset):
+def design_space_figure(ds: xr.Dataset):
     """Flat-foldable eta-gamma design space for several d/a (paper Fig. PackRatio(a))."""
     ff = ds["flat_foldable_design"]
-    n = ff.sizes["d_ratio"]
+    n = ff.sizes["design_link_length_over_a"]
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), sharey=True)
     for k, ax in enumerate(np.atleast_1d(axes)):
-        sub = ff.isel(d_ratio=k)
+        sub = ff.isel(design_link_length_over_a=k)
         ax.pcolormesh(sub["eta"], sub["gamma"], sub.T.astype(float), cmap="Blues",
                       shading="auto", vmin=0, vmax=1.3)
-        frac = float(ds["design_fraction"].isel(d_ratio=k))
-        ax.set_title(f"d = {float(sub['d_ratio']):g} a: {100 * frac:.0f} %")
+        frac = float(ds["design_fraction"].isel(design_link_length_over_a=k))
+        ax.set_title(f"d = {float(sub['design_link_length_over_a']):g} a: {100 * frac:.0f} %")
         ax.set_xlabel("eta [deg]")
     np.atleast_1d(axes)[0].set_ylabel("gamma [deg]")
     fig.suptitle("Rigid, flat-foldable design space (blue)")
