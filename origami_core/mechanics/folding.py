@@ -356,6 +356,11 @@ class FoldingRun:
     transition: int | None
     misfit_at_transition: float | None
 
+    @property
+    def double_branch(self) -> bool:
+        """The eta = 90 deg path (started flat on its sway branch)."""
+        return _is_double_branch(self.eta)
+
 
 @dataclass
 class FoldingPathsStudy:

@@ -200,7 +200,7 @@ class FoldingPaths(Pipeline):
             summary[f"{key}_converged"] = bool(fp.path.converged)
             summary[f"{key}_increments"] = fp.path.n_increments
             summary[f"{key}_wall_s"] = fp.path.wall_s
-            if abs(run.eta - np.pi / 2) < 1e-9:
+            if run.double_branch:
                 k_tr = run.transition
                 theta_tr = None if k_tr is None else float(np.rad2deg(fp.theta[k_tr]))
                 transitions[run.E_factor] = theta_tr
