@@ -10,13 +10,13 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 __all__ = [
-    "fig_layer_temperatures",
-    "fig_contact_conductance",
-    "fig_states",
-    "fig_R_vs_N",
-    "fig_R_vs_n",
-    "fig_pareto",
-    "fig_sway_states",
+    "layer_temperatures_figure",
+    "contact_conductance_figure",
+    "states_figure",
+    "R_vs_N_figure",
+    "R_vs_n_figure",
+    "pareto_figure",
+    "sway_states_figure",
     "pareto_front",
 ]
 
@@ -24,7 +24,7 @@ _STYLE = {"paper": ("k", "-", "o"), "coupled": ("tab:red", "--", "s"),
           "finite": ("tab:blue", ":", "^")}
 
 
-def fig_layer_temperatures(ds: xr.Dataset):
+def layer_temperatures_figure(ds: xr.Dataset):
     """Layer temperatures of the deployed and swayed states for each model."""
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), sharey=True)
     for ax, state in zip(axes, ds.state.values, strict=True):
@@ -33,7 +33,7 @@ def fig_layer_temperatures(ds: xr.Dataset):
             T = ds.T.sel(model=model, state=state)
             R = float(ds.R.sel(model=model, state=state))
             ax.plot(ds.layer, T, color=c, ls=ls, marker=mk, ms=4,
-                    label=f"{model} (R = {R:.4g} m$^2$K/W)")
+                    label=f"{model} (R = {R:.4g} m$^2$ K W$^{{-1}}$)")
         ax.set_title(f"{state} (N = {int(ds.N_open.sel(state=state))} open layers)")
         ax.set_xlabel("layer (0: hot side)")
         ax.legend(fontsize=7)
@@ -43,7 +43,7 @@ def fig_layer_temperatures(ds: xr.Dataset):
     return fig
 
 
-def fig_contact_conductance(ds: xr.Dataset, R_paper, R_merged: float):
+def contact_conductance_figure(ds: xr.Dataset, R_paper, R_merged: float):
     """R of the swayed state vs the contact conductance of its collapsed gaps."""
     fig, ax = plt.subplots(figsize=(5.5, 4))
     ax.semilogx(ds.h_contact, ds.R_swayed_vs_h, "tab:red", marker="s", ms=3,
@@ -60,7 +60,7 @@ def fig_contact_conductance(ds: xr.Dataset, R_paper, R_merged: float):
     return fig
 
 
-def fig_states(stack, states, names):
+def states_figure(stack, states, names):
     """Cross-sections (plane x = middle) of the shield states from origami_core."""
     fig, axes = plt.subplots(1, len(states), figsize=(4.5 * len(states), 3.2), sharey=True)
     axes = np.atleast_1d(axes)
@@ -77,7 +77,7 @@ def fig_states(stack, states, names):
     return fig
 
 
-def fig_R_vs_N(ds: xr.Dataset, n: int = 3):
+def R_vs_N_figure(ds: xr.Dataset, n: int = 3):
     """Paper Fig. Application(e) left: R vs N at n links per gap, with the sway states."""
     n = int(ds.n.values[np.argmin(np.abs(ds.n.values - n))])
     fig, ax = plt.subplots(figsize=(5.5, 4))
@@ -96,7 +96,7 @@ def fig_R_vs_N(ds: xr.Dataset, n: int = 3):
     return fig
 
 
-def fig_R_vs_n(ds: xr.Dataset, N_values=(5, 7)):
+def R_vs_n_figure(ds: xr.Dataset, N_values=(5, 7)):
     """Paper Fig. Application(e) right: R vs n, with the links' share of the heat."""
     fig, ax = plt.subplots(figsize=(5.8, 4))
     for N in N_values:
@@ -126,7 +126,7 @@ def pareto_front(benefit: np.ndarray, links: np.ndarray) -> np.ndarray:
     return ~dominated.reshape(np.shape(benefit))
 
 
-def fig_pareto(ds: xr.Dataset):
+def pareto_figure(ds: xr.Dataset):
     """R against link count (stiffness) and link mass of every deployed design."""
     dep = ds.n_collapsed.values == 0
     R = ds.R_coupled.values[dep]
@@ -154,7 +154,7 @@ def fig_pareto(ds: xr.Dataset):
     return fig
 
 
-def fig_sway_states(ds: xr.Dataset, n: int = 3):
+def sway_states_figure(ds: xr.Dataset, n: int = 3):
     """R of every sway state of the design (coupled, finite h_c) vs its open-layer count."""
     n = int(ds.n.values[np.argmin(np.abs(ds.n.values - n))])
     fig, ax = plt.subplots(figsize=(5.5, 4))

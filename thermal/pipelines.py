@@ -143,7 +143,10 @@ class TradeParams(ShieldParams):
 
 
 def _v(dims, data, units, long_name):
-    return (dims, np.asarray(data), dict(units=units, long_name=long_name))
+    """A Dataset variable; ``units=None`` for flags (no unit), "1" for dimensionless."""
+    attrs = dict(long_name=long_name) if units is None else dict(units=units,
+                                                                  long_name=long_name)
+    return (dims, np.asarray(data), attrs)
 
 
 class HeatShield(Pipeline):
@@ -223,7 +226,7 @@ class HeatShield(Pipeline):
                 "q_hot": _v(("model", "state"), q_hot, "W m-2", "heat flux leaving the hot layer"),
                 "Q_cold": _v(("model", "state"), q_cold * A, "W",
                              "heat load on the cold side, q_cold A"),
-                "collapsed": _v(("state", "gap"), masks, "", "gap collapsed by the sway"),
+                "collapsed": _v(("state", "gap"), masks, None, "gap collapsed by the sway"),
                 "clearance": _v(("state", "gap"), np.stack([s.clearance for s in states]), "m",
                                 "clearance between neighbouring layers (Stack state)"),
                 "links": _v(("state", "gap"), np.stack([s.links for s in states]), "1",
@@ -302,10 +305,10 @@ class HeatShield(Pipeline):
             "newton_iterations_max": ds.attrs["newton_iterations_max"],
         }
         figs = {
-            "layer_temperatures": figures.fig_layer_temperatures(ds),
-            "contact_conductance": figures.fig_contact_conductance(ds, R_paper, R_h_merged),
-            "states": figures.fig_states(stack, [stack.state(0.0, sway_betas(m, p.swayed_beta))
-                                                 for m in masks], names),
+            "layer_temperatures": figures.layer_temperatures_figure(ds),
+            "contact_conductance": figures.contact_conductance_figure(ds, R_paper, R_h_merged),
+            "states": figures.states_figure(stack, [stack.state(0.0, sway_betas(m, p.swayed_beta))
+                                                    for m in masks], names),
         }
         return PipelineResult(ds, summary, figs)
 
@@ -376,9 +379,9 @@ class HeatShieldTrade(Pipeline):
         ds.attrs["compute_time_s"] = time.perf_counter() - t0
         ds.attrs["link_density_kg_per_m3"] = ALUMINIUM_DENSITY
         figs = {
-            "R_vs_N": figures.fig_R_vs_N(ds),
-            "R_vs_n": figures.fig_R_vs_n(ds),
-            "pareto": figures.fig_pareto(ds),
-            "sway_states": figures.fig_sway_states(ds),
+            "R_vs_N": figures.R_vs_N_figure(ds),
+            "R_vs_n": figures.R_vs_n_figure(ds),
+            "pareto": figures.pareto_figure(ds),
+            "sway_states": figures.sway_states_figure(ds),
         }
         return PipelineResult(ds, summary, figs)
