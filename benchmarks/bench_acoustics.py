@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import resource
+import sys
 import time
 import warnings
 
@@ -304,4 +305,11 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    _part = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else None
+    with record("acoustics" + (f"-{_part}" if _part else ""),
+                "Acoustics (`benchmarks/bench_acoustics.py`)"
+                + (f", table {_part}" if _part else ""),
+                "--smoke" in sys.argv):
+        main()

@@ -6,7 +6,8 @@ All timings are best-of-N wall times (the 2-core machine is shared with other jo
 
 1. N4B5 Miura sheet (10 x 10 and 20 x 20 cells, 1,323 and 5,043 DOF) folded by MGDCM
    from a 5 deg pre-fold: time per full Newton iteration (tangent assembly + one
-   factorisation + two solves) against MERLIN2/Octave (~0.1 s and ~3 s), the split
+   factorisation + two solves; MERLIN2 is timed side by side only by the optional
+   benchmarks/peer_merlin2.py, never by a constant here), the split
    into assembly / factorisation / solve, and the factorisations compared on the
    path's last tangent (banded Cholesky, SuperLU with MMD(A^T+A)/COLAMD/NATURAL on
    the natural or a reverse Cuthill-McKee ordering).
@@ -47,7 +48,6 @@ from origami_core.stack import Stack
 from origami_core.threads import blas_threads
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
-MERLIN = {10: 0.1, 20: 3.0}  # s per iteration, MERLIN2 under Octave (issue 3)
 
 
 def best(fn, n: int = 5) -> float:
@@ -104,11 +104,8 @@ def sheet_fold(n_cells: int, n_steps: int, reps: int) -> None:
     print(f"N4B5 {n_cells}x{n_cells} cells, {m.model.n_dof} DOF: {res.n_increments} increments, "
           f"{st['tangents']} Newton iterations ({st['cholesky']} positive definite), "
           f"theta 5 -> {np.rad2deg(th):.1f} deg, {res.message}")
-    ref = MERLIN.get(n_cells)
-    vs = (f"{ref / per_it:.0f}x faster than MERLIN2's {ref:g} s" if ref
-          else "no MERLIN2 reference at this size")
     print(f"   per Newton iteration (path wall / iterations, best of {reps}): "
-          f"{1e3 * per_it:.2f} ms = {vs}; "
+          f"{1e3 * per_it:.2f} ms; "
           f"assembly {1e3 * st['t_assembly_s'] / st['assemblies']:.2f} ms, factorisation "
           f"{1e3 * st['t_factor_s'] / st['tangents']:.2f} ms ({st['method']}), 2 solves "
           f"{1e3 * st['t_solve_s'] / st['tangents']:.2f} ms")
@@ -232,7 +229,7 @@ def stack_scaling(layers: tuple[int, ...], n_cells: int, n_inc: int,
                   f"{np.polyfit(ld[k:], np.log(superlu[k:]), 1)[0]:.2f}")
 
 
-if __name__ == "__main__":
+def main() -> None:
     smoke = "--smoke" in sys.argv
     only = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else None
 
@@ -253,3 +250,14 @@ if __name__ == "__main__":
         else:
             stack_scaling((1, 2, 3, 4, 5, 6, 7), 10, 2)
             stack_scaling((1, 2, 3), 20, 1, modified=False)
+
+
+if __name__ == "__main__":
+    from _record import record
+
+    part = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else None
+    with record("mechanics" + (f"-{part}" if part else ""),
+                "Mechanics (`benchmarks/bench_mechanics.py`)" + (f", part {part}" if part else ""),
+                "--smoke" in sys.argv,
+                note="MERLIN2 side by side: benchmarks/peer_merlin2.py (results/peer_merlin2.md)."):
+        main()
