@@ -58,6 +58,7 @@ from .constants import TIME_CONVENTION
 from .design_figures import search_figure
 from .evaluate import ObjectCache, band_ratio
 from .params import CloakParams
+from .solve import limit_meshes
 
 __all__ = ["CloakDesignSearch", "DesignSearchParams", "evaluate_band_design", "OBJECTIVES"]
 
@@ -272,6 +273,7 @@ class CloakDesignSearch(Pipeline):
         return derive_design(p.spec()).stack
 
     def run(self, p: DesignSearchParams, ctx: RunContext) -> PipelineResult:
+        limit_meshes(not ctx.yes)  # --yes lifts the mesh-size guard (acoustics.solve)
         t0 = time.perf_counter()
         freqs = np.asarray(p.band_frequencies)
         angles = np.asarray(p.band_incidences)

@@ -55,6 +55,7 @@ from .constants import TIME_CONVENTION, wavenumber
 from .design_figures import candidates_figure
 from .evaluate import ObjectCache, band_ratio, point_ratio, solve_band
 from .params import CloakParams
+from .solve import limit_meshes
 
 __all__ = ["CloakDesignStudy", "DesignStudyParams", "evaluate_design"]
 
@@ -196,6 +197,7 @@ class CloakDesignStudy(Pipeline):
         return derive_design(p.spec()).stack
 
     def run(self, p: DesignStudyParams, ctx: RunContext) -> PipelineResult:
+        limit_meshes(not ctx.yes)  # --yes lifts the mesh-size guard (acoustics.solve)
         t0 = time.perf_counter()
         lay = p.layout()
         opts = p.options(ctx.quick)

@@ -19,6 +19,7 @@ symmetric matrices and the fill explodes; the benchmark
 
 from __future__ import annotations
 
+import contextvars
 import math
 import time
 import warnings
@@ -41,6 +42,7 @@ from .sampling import probe_matrix
 from .scenes import Scene
 
 __all__ = ["SolverOptions", "HelmholtzSystem", "Solution", "solve_frequency", "mesh_for",
+           "estimate_mesh", "limit_meshes", "MeshTooLargeError", "MAX_DOF",
            "CoarseMeshWarning"]
 
 CArray = NDArray[np.complex128]
@@ -108,7 +110,49 @@ class SolverOptions:
 
 
 def _check_frequency(frequency: float) -> None:
-    check_range("frequency", frequency, 0.0, lo_open=True, unit="Hz")
+    check_range("frequency", frequency, 0.0, np.inf, lo_open=True, hi_open=True, unit="Hz")
+
+
+#: Largest mesh built unless allowed (``--yes``): DOF and the LU's memory [bytes].
+MAX_DOF = 2_000_000
+MAX_MEMORY_BYTES = 4e9
+_BYTES_PER_DOF = 2500.0  # matrix + SuperLU factors: 1,900-2,200 B measured at 20-45k DOF (P2)
+_LIMIT_MESHES: contextvars.ContextVar[bool] = contextvars.ContextVar("limit_meshes",
+                                                                      default=True)
+
+
+def limit_meshes(on: bool) -> None:
+    """Turn the mesh-size guard of :func:`estimate_mesh` on or off for this context
+    (a pipeline calls it with ``not ctx.yes``)."""
+    _LIMIT_MESHES.set(bool(on))
+
+
+def estimate_mesh(scene: Scene, h: float, pml: float, order: int = 2) -> tuple[float, float]:
+    """Estimated (DOF, memory [bytes]) of the mesh of ``scene`` with air element size ``h``
+    [m] and a PML of ``pml`` [m]; raises :class:`MeshTooLargeError` above
+    :data:`MAX_DOF` or :data:`MAX_MEMORY_BYTES` while the guard is on (the default).
+
+    The count is the padded box's area over the area of an equilateral triangle of
+    side ``h`` (half as many vertices; P2 adds about three edge nodes per vertex), so
+    it is known before gmsh is called.
+    """
+    x0, x1, y0, y1 = scene.box
+    area = (x1 - x0 + 2 * pml) * (y1 - y0 + 2 * pml)
+    vertices = area / (np.sqrt(3.0) / 4.0 * h * h) / 2.0
+    dof = float(vertices * (4.0 if order == 2 else 1.0))
+    memory = dof * _BYTES_PER_DOF
+    if _LIMIT_MESHES.get() and (not np.isfinite(dof) or dof > MAX_DOF
+                                or memory > MAX_MEMORY_BYTES):
+        raise MeshTooLargeError(
+            f"scene {scene.name}: the mesh would have about {dof:.3g} DOF and need about "
+            f"{memory / 1e9:.3g} GB (h = {h:.3g} m over a {x1 - x0:.3g} m x {y1 - y0:.3g} m box); "
+            f"the limit is {MAX_DOF:.3g} DOF / {MAX_MEMORY_BYTES / 1e9:.3g} GB: lower the "
+            "frequency or ppw, or pass --yes")
+    return dof, memory
+
+
+class MeshTooLargeError(ValueError):
+    """The estimated mesh exceeds the size guard (one line for the CLI, exit 2)."""
 
 
 def mesh_for(scene: Scene, frequency: float, opts: SolverOptions) -> SceneMesh:
@@ -141,6 +185,7 @@ def mesh_for(scene: Scene, frequency: float, opts: SolverOptions) -> SceneMesh:
                       "quarter wavelength reflects; use >= 0.25", UserWarning, stacklevel=3)
     sizes = MeshSizes(h=h, h_media=h_media, h_plate=h_plate,
                       h_obstacle=opts.h_obstacle if opts.h_obstacle is not None else h)
+    estimate_mesh(scene, h, pml if opts.boundary == "pml" else 0.0, opts.order)
     return build_mesh(scene, sizes, pml if opts.boundary == "pml" else 0.0,
                       curved=opts.curved, order=opts.order)
 

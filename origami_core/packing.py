@@ -55,10 +55,21 @@ def packing_ratio_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, *, m: int 
         if int(v) != v or v < 1:
             raise ValueError(f"{name} = {v} must be an integer >= 1")
     nx, ny = 2 * m, 2 * n
-    deployed = block_volume(cell, eta, d, 0.0, nx, ny, n_layers)
-    stowed = block_volume(cell, eta, d, theta_stowed, nx, ny, n_layers)
-    reachable = locking_angle_grid(cell, eta, d) >= theta_stowed
-    return deployed / stowed, reachable
+    # the ratio is scale-free: evaluate it in units of the panel size, so that tiny or
+    # huge lengths (a = 1e-300 m) neither underflow nor overflow
+    scale = max(cell.a, cell.b)
+    unit = MiuraCell(cell.a / scale, cell.b / scale, cell.gamma)
+    d_unit = d / scale
+    with np.errstate(over="ignore", invalid="ignore"):  # non-finite ratios raise below
+        deployed = block_volume(unit, eta, d_unit, 0.0, nx, ny, n_layers)
+        stowed = block_volume(unit, eta, d_unit, theta_stowed, nx, ny, n_layers)
+        ratio = deployed / stowed
+    reachable = locking_angle_grid(unit, eta, d_unit) >= theta_stowed
+    if not np.all(np.isfinite(ratio)):
+        raise ValueError(f"packing ratio is not finite for a = {cell.a:g} m, b = {cell.b:g} m "
+                         f"and d in [{np.min(d):g}, {np.max(d):g}] m: lengths that differ by "
+                         "more than double precision resolves")
+    return ratio, reachable
 
 
 def packing_ratio(cell: MiuraCell, link: Link, *, m: int = 4, n: int = 3, n_layers: int = 2,

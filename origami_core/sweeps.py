@@ -137,7 +137,7 @@ def sweep_grid(case: Case, pipe: Any) -> dict[str, list]:
 
 
 def _run_point(pipeline: str, params: dict[str, Any], quick: bool,
-               imports: tuple[str, ...] = ()) -> dict[str, Any]:
+               imports: tuple[str, ...] = (), yes: bool = False) -> dict[str, Any]:
     """One sweep point: run the pipeline, keep its numeric headline values."""
     import matplotlib
 
@@ -150,7 +150,7 @@ def _run_point(pipeline: str, params: dict[str, Any], quick: bool,
     p = parse_params(pipe.Params, params)
     t0 = time.perf_counter()
     try:
-        res = pipe.run(p, RunContext(quick=quick, progress=False, figures=False))
+        res = pipe.run(p, RunContext(quick=quick, progress=False, figures=False, yes=yes))
     except ConvergenceError as exc:
         raise ConvergenceError(f"sweep point {params}: {exc}") from None
     for fig in res.figures.values():
@@ -268,7 +268,7 @@ def _sweep_locked(case: Case, pipe: Any, grid: dict[str, list], run_dir: Path, *
             combos = list(itertools.product(*(grid[k] for k in keys)))
             point_params = [{**case.params, **dict(zip(keys, c, strict=True))} for c in combos]
             rows, computed = _points(case, point_params, points_dir, quick, progress,
-                                     scheduler, workers)
+                                     scheduler, workers, yes)
             reused = n - computed
             ds = _assemble(rows, keys, grid, shape)
         wall = time.perf_counter() - t0
@@ -327,7 +327,7 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _points(case: Case, point_params: list[dict[str, Any]], points_dir: Path, quick: bool,
-            progress: bool, scheduler: str | None, workers: int | None
+            progress: bool, scheduler: str | None, workers: int | None, yes: bool = False
             ) -> tuple[list[dict[str, Any]], int]:
     """Load the valid point files, compute the rest; returns (values per point, computed)."""
     n = len(point_params)
@@ -351,14 +351,15 @@ def _points(case: Case, point_params: list[dict[str, Any]], points_dir: Path, qu
     todo = [i for i in range(n) if rows[i] is None]
     log.info("sweep %s: %d points, %d already done", case.name, n, n - len(todo))
     for i, values in _compute(case, point_params, todo, quick, progress, scheduler, workers,
-                              n - len(todo)):
+                              n - len(todo), yes):
         write_json(points_dir / f"{i}.json", _point_record(i, point_params[i], values))
         rows[i] = json.loads(json.dumps(values))
     return rows, len(todo)
 
 
 def _compute(case: Case, point_params: list[dict[str, Any]], todo: list[int], quick: bool,
-             progress: bool, scheduler: str | None, workers: int | None, initial: int):
+             progress: bool, scheduler: str | None, workers: int | None, initial: int,
+             yes: bool = False):
     """Yield (index, values) of the ``todo`` points as they finish."""
     from tqdm import tqdm
 
@@ -372,7 +373,7 @@ def _compute(case: Case, point_params: list[dict[str, Any]], todo: list[int], qu
             client = _dask_client(scheduler)
             try:
                 futs = {client.submit(_run_point, case.pipeline, point_params[i], quick,
-                                      imports, pure=False): i for i in todo}
+                                      imports, yes, pure=False): i for i in todo}
                 from distributed import as_completed
 
                 for fut in as_completed(futs):
@@ -382,14 +383,14 @@ def _compute(case: Case, point_params: list[dict[str, Any]], todo: list[int], qu
                 client.close()
         elif (workers or os.cpu_count() or 1) == 1 or len(todo) <= 1:
             for i in todo:
-                yield i, _run_point(case.pipeline, point_params[i], quick, imports)
+                yield i, _run_point(case.pipeline, point_params[i], quick, imports, yes)
                 bar.update()
         else:
             with ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(todo)),
                                      initializer=_die_with_parent,
                                      initargs=(os.getpid(),)) as pool:
                 pending = {pool.submit(_run_point, case.pipeline, point_params[i], quick,
-                                       imports): i for i in todo}
+                                       imports, yes): i for i in todo}
                 try:
                     while pending:
                         finished, _ = wait(pending, return_when=FIRST_COMPLETED)

@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 from origami_core.cases import CaseError
 from origami_core.validation import check_count, check_positive, check_range
 
-__all__ = ["check_count", "check_temperatures", "check_positive", "check_emissivity"]
+__all__ = ["check_count", "check_temperatures", "check_positive", "check_emissivity", "T_MAX"]
 
 
 def check_emissivity(name: str, value: ArrayLike) -> NDArray[np.float64]:
@@ -23,9 +23,15 @@ def check_emissivity(name: str, value: ArrayLike) -> NDArray[np.float64]:
     return arr
 
 
+#: Highest temperature the thermal models accept [K].
+T_MAX = 1e5
+
+
 def check_temperatures(T_hot: ArrayLike, T_cold: ArrayLike,
                        ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Check 0 < T_hot < inf and 0 <= T_cold < T_hot (element-wise, broadcast) [K].
+    """Check 0 < T_hot <= T_MAX and 0 <= T_cold < T_hot (element-wise, broadcast) [K].
+
+    :data:`T_MAX` (1e5 K) is far above any shield (and keeps T^4 finite).
 
     >>> check_temperatures(383.0, 400.0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
@@ -34,8 +40,8 @@ def check_temperatures(T_hot: ArrayLike, T_cold: ArrayLike,
     """
     th = np.asarray(T_hot, dtype=float)
     tc = np.asarray(T_cold, dtype=float)
-    check_range("T_hot", th, 0.0, np.inf, lo_open=True, hi_open=True, unit="K")
-    check_range("T_cold", tc, 0.0, np.inf, hi_open=True, unit="K")
+    check_range("T_hot", th, 0.0, T_MAX, lo_open=True, unit="K")
+    check_range("T_cold", tc, 0.0, T_MAX, hi_open=True, unit="K")
     b_hot, b_cold = np.broadcast_arrays(th, tc)
     bad = b_cold >= b_hot
     if np.any(bad):

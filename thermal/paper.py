@@ -63,6 +63,10 @@ def paper_fluxes(N: ArrayLike, n: ArrayLike, *, T_hot: ArrayLike, T_cold: ArrayL
     gaps = N - 1.0
     q_sheets = sigma * (th**4 - tc**4) / ((2.0 / eps - 1.0) * gaps)
     q_links = n * w * t * k * (th - tc) / (gaps * d * area)
+    for name, q in (("q''_sheets", q_sheets), ("q''_links", q_links)):
+        if not np.all(np.isfinite(q)):  # e.g. an area of 1e-300 m^2: never a silent R = 0
+            raise ValueError(f"Eq. Thermal_R: {name} overflows double precision for these "
+                             "inputs; check area, link sizes, conductivity and sigma")
     return np.broadcast_arrays(np.asarray(q_sheets, float), np.asarray(q_links, float))
 
 

@@ -45,7 +45,9 @@ class ShieldParams:
     link_thickness: float = param(1e-3, "link thickness t", unit="m", lo=0.0, hi=1.0, lo_open=True)
     T_hot: float = param(383.0, "hot (sun) side temperature T1", unit="K", lo=0.0, hi=1e5,
                          lo_open=True)
-    T_cold: float = param(36.0, "cold (instrument) side temperature T2", unit="K", lo=0.0, hi=1e5)
+    T_cold: float = param(36.0, "cold (instrument) side temperature T2 (> 0: eps(T) and k(T) "
+                          "of the coupled model vanish at 0 K)", unit="K", lo=0.0, hi=1e5,
+                          lo_open=True)
     emissivity: float = param(0.05, "emissivity of the sheets (paper: aluminium)", lo=0.0,
                               hi=1.0, lo_open=True)
     conductivity: float = param(237.0, "conductivity of the links (paper: aluminium)",
@@ -70,7 +72,7 @@ class ShieldParams:
     def __post_init__(self) -> None:
         if self.T_cold >= self.T_hot:
             raise ValueError(f"T_cold = {self.T_cold:g} K must be below T_hot = "
-                             f"{self.T_hot:g} K; allowed range [0, T_hot) K")
+                             f"{self.T_hot:g} K; allowed range (0, T_hot) K")
 
     def setup(self, **over) -> ThermalSetup:
         """The coupled model's setup (eps(T), k(T), CODATA sigma, contact h_c)."""
@@ -358,7 +360,7 @@ class HeatShieldTrade(Pipeline):
             "h_contact_W_per_m2K": p.h_contact,
         }
         for N in (5, 7):
-            if N in ds.N.values:
+            if N in ds.N.values and 3 in ds.n.values:
                 summary[f"R_paper_N{N}_n3"] = float(ds.R_paper_deployed.sel(N=N, n=3))
                 summary[f"R_coupled_N{N}_n3"] = float(ds.R_coupled_deployed.sel(N=N, n=3))
         for m in p.n_marks:
