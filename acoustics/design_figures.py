@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -25,7 +23,7 @@ def candidates_figure(ds: xr.Dataset, summary: dict):
         ax = axes[0, i]
         for j, a in enumerate(ds.robust_incidence.values):
             ax.plot(f, ds.candidate_band_ratio.values[i, :, j], "o-", ms=3,
-                    label=f"{math.degrees(a):.0f} deg")
+                    label=f"{a:.0f} deg")
         ax.axhline(0.3, color="r", ls="--", lw=1)
         ax.set_ylim(0, 1)
         ax.set_xlabel("frequency [Hz]")
@@ -88,7 +86,7 @@ def search_figure(ds: xr.Dataset, summary: dict):
     for o, ls in (("point", "-"), ("worst", "--")):
         for j, a in enumerate(ds.band_incidence.values):
             ax.plot(f, ds[f"best_{o}_band_ratio"].values[:, j], "o" + ls, ms=3,
-                    label=f"best {o}, {math.degrees(a):.0f} deg")
+                    label=f"best {o}, {a:.0f} deg")
     ax.axhline(0.3, color="r", ls="--", lw=1)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("s_cloak / s_object")

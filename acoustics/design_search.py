@@ -207,16 +207,16 @@ class _BudgetSpent(Exception):
 
 _KEYS = ("point", "worst", "mean", "s_object", "s_cloak", "object_height_m", "half_base_m",
          "cloak_height_m", "c", "c_matched", "impedance_ratio", "ell", "porosity", "n_dof")
-_ATTRS = dict(point=("", "s_cloak / s_object at the case's frequency and incidence"),
-              worst=("", "largest s_cloak / s_object over the band"),
-              mean=("", "mean s_cloak / s_object over the band"),
-              s_object=("", "s of the bare object (point)"),
-              s_cloak=("", "s of the cloak (point)"), object_height_m=("m", "object height H1"),
+_ATTRS = dict(point=("1", "s_cloak / s_object at the case's frequency and incidence"),
+              worst=("1", "largest s_cloak / s_object over the band"),
+              mean=("1", "mean s_cloak / s_object over the band"),
+              s_object=("1", "s of the bare object (point)"),
+              s_cloak=("1", "s of the cloak (point)"), object_height_m=("m", "object height H1"),
               half_base_m=("m", "object half-base w"), cloak_height_m=("m", "cloak height H2"),
-              c=("", "triangle member det A"), c_matched=("", "anisotropy-matched member"),
-              impedance_ratio=("", "plate / map impedance"),
-              ell=("m", "unit-cell inertance of the holes"), porosity=("", "open-area fraction"),
-              n_dof=("", "DOF of the cloak scene"))
+              c=("1", "triangle member det A"), c_matched=("1", "anisotropy-matched member"),
+              impedance_ratio=("1", "plate / map impedance"),
+              ell=("m", "unit-cell inertance of the holes"), porosity=("1", "open-area fraction"),
+              n_dof=("1", "DOF of the cloak scene"))
 
 
 def _val(r: dict, k: str) -> float:
@@ -362,11 +362,11 @@ class CloakDesignSearch(Pipeline):
                       t=("t", np.array(axes[1]), dict(units="m", long_name="plate thickness")),
                       hole_diameter=("hole_diameter", np.array(axes[2]), dict(units="m")),
                       member_scale=("member_scale", np.array(axes[3]),
-                                    dict(long_name="c / c_matched")),
+                                    dict(units="1", long_name="c / c_matched")),
                       band_frequency=("band_frequency", np.asarray(p.band_frequencies),
                                       dict(units="Hz")),
-                      band_incidence=("band_incidence", np.asarray(p.band_incidences),
-                                      dict(units="rad")))
+                      band_incidence=("band_incidence", np.rad2deg(p.band_incidences),
+                                      dict(units="deg", long_name="beam incidence")))
         data = {}
         for k in _KEYS:
             unit, name = _ATTRS[k]
@@ -379,7 +379,7 @@ class CloakDesignSearch(Pipeline):
         band = np.array([r["band_ratio"] if "error" not in r else np.full((nf, na), np.nan)
                          for r in rows]).reshape(shape + (nf, na))
         data["grid_band_ratio"] = (dims + ("band_frequency", "band_incidence"), band,
-                                   dict(long_name="s_cloak / s_object over the band"))
+                                   dict(units="1", long_name="s_cloak / s_object over the band"))
         n_eval = max([len(h) for h in refined.values()] + [0])
         if n_eval:
             objs = list(refined)
@@ -389,13 +389,14 @@ class CloakDesignSearch(Pipeline):
                 for i, o in enumerate(objs):
                     for j, r in enumerate(refined[o]):
                         arr[i, j] = r["x"][k] if k in r["x"] else _val(r, k)
-                unit, name = _ATTRS.get(k, ("m" if k != "member_scale" else "", k))
+                unit, name = _ATTRS.get(k, ("m" if k != "member_scale" else "1", k))
                 data[f"refine_{k}"] = (("refine", "evaluation"), arr,
                                        dict(units=unit, long_name=name))
         for o, r in best.items():
             data[f"best_{o}_band_ratio"] = (("band_frequency", "band_incidence"),
                                             r["band_ratio"],
-                                            dict(long_name=f"band ratio of the best-{o} design"))
+                                            dict(units="1",
+                                                 long_name=f"band ratio of the best-{o} design"))
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(model=p.model, frequency_hz=p.frequency, time_convention=TIME_CONVENTION,
                         a=p.a, clearance=p.clearance)

@@ -139,11 +139,11 @@ def evaluate_design(p: CloakParams, layout, opts, model: str = "impedance",
 
 _KEYS = ("s_object", "s_cloak", "ratio", "object_height_m", "half_base_m", "cloak_height_m",
          "c", "impedance_ratio", "n_dof")
-_ATTRS = dict(s_object=("", "s of the bare object"), s_cloak=("", "s of the cloak"),
-              ratio=("", "s_cloak / s_object"), object_height_m=("m", "object height H1"),
+_ATTRS = dict(s_object=("1", "s of the bare object"), s_cloak=("1", "s of the cloak"),
+              ratio=("1", "s_cloak / s_object"), object_height_m=("m", "object height H1"),
               half_base_m=("m", "object half-base w"), cloak_height_m=("m", "cloak height H2"),
-              c=("", "triangle member det A"), impedance_ratio=("", "plate / map impedance"),
-              n_dof=("", "DOF of the cloak scene"))
+              c=("1", "triangle member det A"), impedance_ratio=("1", "plate / map impedance"),
+              n_dof=("1", "DOF of the cloak scene"))
 
 
 def _row(r: dict | None) -> dict:
@@ -379,39 +379,41 @@ class CloakDesignStudy(Pipeline):
         data = _vars(rows, ("hole_diameter", "member_scale"), (len(holes), len(scales)), "map_")
         coords = dict(hole_diameter=("hole_diameter", np.array(holes), dict(units="m")),
                       member_scale=("member_scale", np.array(scales),
-                                    dict(long_name="c / c_matched")))
+                                    dict(units="1", long_name="c / c_matched")))
         for dim, (values, rs) in lines.items():
             cd = f"line_{dim}"
             coords[cd] = (cd, np.array(values), dict(units="m"))
             data.update(_vars([_row(r) for r in rs], (cd,), (len(values),), f"{cd}_"))
         band_dims = ("robust_frequency", "robust_incidence")
         coords.update(robust_frequency=("robust_frequency", robust["freqs"], dict(units="Hz")),
-                      robust_incidence=("robust_incidence", robust["angles"], dict(units="rad")),
+                      robust_incidence=("robust_incidence", np.rad2deg(robust["angles"]),
+                                        dict(units="deg", long_name="beam incidence")),
                       candidate=("candidate", [lab for lab, _ in cands]),
                       ppw_level=("ppw_level", np.array(levels),
-                                 dict(long_name="mesh points per wavelength")))
+                                 dict(units="1", long_name="mesh points per wavelength")))
         for k in ("s_object", "s_cloak", "ratio"):
             data[f"robust_{k}"] = (band_dims, robust[k],
-                                   dict(long_name=f"{k} of the best design"))
+                                   dict(units="1", long_name=f"{k} of the best design"))
         data["robust_best_ratio"] = (band_dims, rband["ratio"],
-                                     dict(long_name="s_cloak / s_object of the most robust "
-                                          "design (lowest worst case)"))
+                                     dict(units="1", long_name="s_cloak / s_object of the most "
+                                          "robust design (lowest worst case)"))
         data.update(_vars([_row(r) for r in cand_rows], ("candidate",), (len(cands),),
                           "candidate_"))
         for k in ("t", "hole_diameter", "hole_pitch", "member_scale"):
             data[f"candidate_{k}"] = (("candidate",), np.array([kw[k] for _, kw in cands]),
-                                      dict(units="" if k == "member_scale" else "m"))
+                                      dict(units="1" if k == "member_scale" else "m"))
         nf, na = robust["freqs"].size, robust["angles"].size
         data["candidate_band_ratio"] = (
             ("candidate",) + band_dims,
             np.array([b["ratio"] if b is not None else np.full((nf, na), np.nan)
                       for b in bands]).reshape(len(cands), nf, na),
-            dict(long_name="s_cloak / s_object of each candidate over the band"))
+            dict(units="1", long_name="s_cloak / s_object of each candidate over the band"))
         for name, m in mesh.items():
             pre = "mesh" if name == "best" else "robust_mesh"
             for k in ("ratio", "s_cloak", "s_object"):
                 data[f"{pre}_{k}"] = (("ppw_level",), np.array(m[k]),
-                                      dict(long_name=f"{k} of the {name} design, 300 Hz"))
+                                      dict(units="1",
+                                           long_name=f"{k} of the {name} design, 300 Hz"))
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(model=p.model, frequency_hz=p.frequency, time_convention=TIME_CONVENTION,
                         best_ratio=best["ratio"], reference_ratio=ref["ratio"])

@@ -126,33 +126,34 @@ def scan_figure(scan):
 
 
 def bandwidth_figure(ds):
-    """s_cloak / s_object over frequency and incidence, and the 45-deg cut."""
+    """s_cloak / s_object over frequency and incidence [deg], and the 45-deg cut."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     r = ds.ratio.transpose("incidence", "frequency")
-    im = axes[0].pcolormesh(ds.frequency, np.rad2deg(ds.incidence), r, shading="auto",
+    im = axes[0].pcolormesh(ds.frequency, ds.incidence, r, shading="auto",
                             cmap="magma_r", vmin=0, vmax=1.5)
     thr = float(ds.attrs.get("works_ratio", 0.5))
     if r.shape[0] > 1 and r.shape[1] > 1:
-        axes[0].contour(ds.frequency, np.rad2deg(ds.incidence), r, levels=[thr], colors="c")
+        axes[0].contour(ds.frequency, ds.incidence, r, levels=[thr], colors="c")
     fig.colorbar(im, ax=axes[0], label="s_cloak / s_object")
     axes[0].set_xlabel("frequency [Hz]")
     axes[0].set_ylabel("incidence [deg]")
     axes[0].set_title(f"cloak efficiency (cyan: {thr:g})")
-    i = int(np.argmin(np.abs(np.rad2deg(ds.incidence.values) - ds.attrs["incidence_ref_deg"])))
+    i = int(np.argmin(np.abs(ds.incidence.values - ds.attrs["incidence_ref_deg"])))
     axes[1].plot(ds.frequency, ds.s_object.isel(incidence=i), "o-", label="object")
     axes[1].plot(ds.frequency, ds.s_cloak.isel(incidence=i), "s-", label="cloak")
     axes[1].set_xlabel("frequency [Hz]")
     axes[1].set_ylabel("s")
-    axes[1].set_title(f"incidence {np.rad2deg(ds.incidence.values[i]):.0f} deg")
+    axes[1].set_title(f"incidence {ds.incidence.values[i]:.0f} deg")
     axes[1].legend()
     fig.tight_layout()
     return fig
 
 
 def deployment_figure(ds, profiles):
-    """s_cloak as the stack deploys, and plate profiles at a few fold angles."""
+    """s_cloak as the stack deploys (``ds.theta`` [deg]), and plate profiles at a few fold
+    angles (``profiles``: fold angle [rad] -> plate polylines)."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
-    th = np.rad2deg(ds.theta.values)
+    th = ds.theta.values
     axes[0].plot(th, ds.s_cloak, "s-", label="cloak (deploying stack)")
     axes[0].axhline(float(ds.s_object), color="0.4", ls="--", label="bare object")
     axes[0].set_xlabel("fold angle theta [deg] (0 = deployed)")
@@ -210,7 +211,7 @@ def design_map_figure(ds, summary):
     ax = axes[2]
     for j, a in enumerate(ds.robust_incidence.values):
         ax.plot(ds.robust_frequency.values, ds.robust_ratio.values[:, j], "o-",
-                label=f"{np.rad2deg(a):.0f} deg")
+                label=f"{a:.0f} deg")
     ax.axhline(0.3, color="r", ls="--", lw=1)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("s_cloak / s_object")

@@ -189,12 +189,17 @@ class Cloak(Pipeline):
                                    p.obs_step)["s"])
                 rows.append((dim, v, sc[-1] / so[-1], d.cmap.H1, d.cmap.w))
             so, sc = np.array(so), np.array(sc)
-            out[f"s_object_{dim}"] = ((dim,), so, dict(long_name="s of the bare object"))
-            out[f"s_cloak_{dim}"] = ((dim,), sc, dict(long_name="s of the homogenised cloak"))
-            out[f"ratio_{dim}"] = ((dim,), sc / so, dict(long_name="s_cloak / s_object"))
+            out[f"s_object_{dim}"] = ((dim,), so, dict(units="1",
+                                                       long_name="s of the bare object"))
+            out[f"s_cloak_{dim}"] = ((dim,), sc, dict(units="1",
+                                                     long_name="s of the homogenised cloak"))
+            out[f"ratio_{dim}"] = ((dim,), sc / so, dict(units="1",
+                                                        long_name="s_cloak / s_object"))
         ds = xr.Dataset(out, coords=dict(hole_diameter=("hole_diameter", np.array(holes),
                                                         dict(units="m")),
-                                         member_c=("member_c", np.array(members))))
+                                         member_c=("member_c", np.array(members),
+                                                   dict(units="1",
+                                                        long_name="triangle member det A"))))
         best = min(rows, key=lambda r: r[2])
         return dict(ds=ds, ratio_all=np.array([r[2] for r in rows]),
                     best=dict(parameter=best[0], value=best[1], ratio=best[2],
@@ -227,9 +232,9 @@ class Cloak(Pipeline):
                              dict(units="Pa", long_name="p_scene - p_ground")),
                  p_incident=(("y", "x"), incident,
                              dict(units="Pa", long_name="incident Gaussian beam")),
-                 s_scene=(("scene",), np.array(s_scene), dict(long_name="metric s")),
+                 s_scene=(("scene",), np.array(s_scene), dict(units="1", long_name="metric s")),
                  s_model=(("model",), np.array([summary[f"s_cloak_{m}"] for m in models]),
-                          dict(long_name="metric s of each cloak model"))),
+                          dict(units="1", long_name="metric s of each cloak model"))),
             coords=dict(scene=scenes, model=list(models), x=ref.x, y=ref.y))
         ds.attrs.update(frequency_hz=p.frequency, incidence_deg=float(np.rad2deg(p.incidence)),
                         time_convention=TIME_CONVENTION, c0=C0, solver=ref.attrs.get("solver",
@@ -330,12 +335,14 @@ class CloakBandwidth(Pipeline):
         ratio = out["cloak"] / out["object"]
         ds = xr.Dataset(
             dict(s_object=(("frequency", "incidence"), out["object"],
-                           dict(long_name="s of the bare object")),
+                           dict(units="1", long_name="s of the bare object")),
                  s_cloak=(("frequency", "incidence"), out["cloak"],
-                          dict(long_name=f"s of the cloak ({p.model})")),
-                 ratio=(("frequency", "incidence"), ratio, dict(long_name="s_cloak / s_object"))),
+                          dict(units="1", long_name=f"s of the cloak ({p.model})")),
+                 ratio=(("frequency", "incidence"), ratio,
+                        dict(units="1", long_name="s_cloak / s_object"))),
             coords=dict(frequency=("frequency", freqs, dict(units="Hz")),
-                        incidence=("incidence", angles, dict(units="rad"))))
+                        incidence=("incidence", np.rad2deg(angles),
+                                   dict(units="deg", long_name="beam incidence"))))
         iref = int(np.argmin(np.abs(angles - p.incidence)))
         ds.attrs.update(incidence_ref_deg=float(np.rad2deg(angles[iref])), model=p.model,
                         works_ratio=p.works_ratio, sweep_rtol=p.sweep_rtol,
@@ -431,8 +438,9 @@ class CloakDeployment(Pipeline):
         s = np.array(s)
         ratio = s / obj["s"]
         ds = xr.Dataset(
-            dict(s_cloak=(("theta",), s, dict(long_name=f"s of the cloak ({p.model})")),
-                 ratio=(("theta",), ratio, dict(long_name="s_cloak / s_object")),
+            dict(s_cloak=(("theta",), s, dict(units="1",
+                                               long_name=f"s of the cloak ({p.model})")),
+                 ratio=(("theta",), ratio, dict(units="1", long_name="s_cloak / s_object")),
                  plate_spacing=(("theta",), np.array(spacing),
                                 dict(units="m", long_name="mean normal spacing of the plates")),
                  plate_tilt=(("theta",), np.array(tilt),
@@ -441,9 +449,10 @@ class CloakDeployment(Pipeline):
                                dict(units="m", long_name="total plate profile length, half")),
                  min_gap=(("theta",), np.array(gap), dict(units="m", long_name="min clearance")),
                  valid=(("theta",), np.array(valid), dict(long_name="scene built and solved")),
-                 n_dof=(("theta",), np.array(ndof)),
-                 s_object=((), obj["s"], dict(long_name="s of the bare object"))),
-            coords=dict(theta=("theta", thetas, dict(units="rad"))))
+                 n_dof=(("theta",), np.array(ndof), dict(units="1", long_name="DOF of the scene")),
+                 s_object=((), obj["s"], dict(units="1", long_name="s of the bare object"))),
+            coords=dict(theta=("theta", np.rad2deg(thetas),
+                               dict(units="deg", long_name="fold angle (0 = deployed)"))))
         ds.attrs.update(model=p.model, frequency_hz=p.frequency, time_convention=TIME_CONVENTION,
                         invalid_reasons="; ".join(w for w in why if w))
         ok = np.isfinite(ratio)
