@@ -66,6 +66,8 @@ def lookup(path: str, summary: dict[str, Any], summaries: dict[str, dict[str, An
     if parts[0] not in summary and parts[0] in summaries and len(parts) > 1:
         obj, parts = summaries[parts[0]], parts[1:]
     for part in parts:
+        if obj is None:  # a value the run did not compute (e.g. full runs only)
+            return None
         obj = obj[int(part)] if isinstance(obj, list) else obj[part]
     return obj
 

@@ -31,8 +31,10 @@ def eq_thermal_r(N: int, n: int) -> tuple[float, float]:
     return (P["T1"] - P["T2"]) / (q_sheets + q_links), q_links / (q_sheets + q_links)
 
 
-_DERIVED = ("derived from the printed inputs by Eq. Thermal_R's first line (sigma = 5.7e-8 "
-            "as printed; the second line's 'a' read as sigma): R({N}, 3) = {R:.4f} m^2 K/W")
+_DERIVED = ("the suite's value equals Eq. Thermal_R's first line evaluated by hand with the "
+            "printed inputs (sigma = 5.7e-8 as printed; the second line's 'a' read as sigma): "
+            "R({N}, 3) = {R:.4f} m^2 K/W; the paper prints no R, so this is a check, not a "
+            "paper number")
 _EXACT = "arithmetic of the printed inputs: only round-off, rel 1e-9"
 _Q_PACK = (r"The folded, unfolded, and swayed states of the heat shield are shown in "
            r"Fig.~\ref{fig:Application}(c), and the packing ratio is 9.6 (see Sec. S4.2 of the "
@@ -47,12 +49,12 @@ def _share(n: int) -> float:
 CLAIMS: list[Claim] = [
     Claim("thermal.R_N7_n3", "R of the deployed 7-layer shield, 3 links per gap: "
           + _DERIVED.format(N=7, R=eq_thermal_r(7, 3)[0]), _S, "heat_shield",
-          "R_deployed_m2K_per_W", kind="derived", expected=eq_thermal_r(7, 3)[0],
+          "R_deployed_m2K_per_W", kind="check", expected=eq_thermal_r(7, 3)[0],
           rel_tol=1e-9, tol_basis=_EXACT, unit="m^2 K/W", figure="layer_temperatures.png",
           paper_figure=_FIG_L),
     Claim("thermal.R_N5_n3", "R of the swayed shield (the Stack's two collapsed gaps leave 5 "
           "layers): " + _DERIVED.format(N=5, R=eq_thermal_r(5, 3)[0]), _S, "heat_shield",
-          "R_swayed_m2K_per_W", kind="derived", expected=eq_thermal_r(5, 3)[0], rel_tol=1e-9,
+          "R_swayed_m2K_per_W", kind="check", expected=eq_thermal_r(5, 3)[0], rel_tol=1e-9,
           tol_basis=_EXACT, unit="m^2 K/W", figure="layer_temperatures.png",
           paper_figure=_FIG_L),
     Claim("thermal.trade_R_N7_n3", "the trade grid's R(N = 7, n = 3) equals the hand "
