@@ -167,7 +167,7 @@ def _claim_row(c: Claim, runs: dict, summaries: dict) -> dict[str, Any]:
         status = f"case error: {run['error']}"
     return {"id": c.id, "kind": c.kind, "text": c.text, "where": c.where, "case": c.case,
             "key": c.key, "paper": c.paper_value, "printed": c.printed, "quote": c.quote,
-            "expected": c.reference(), "value": value, "tolerance": _tol(c),
+            "expected": c.reference(), "value": value, "unit": c.unit, "tolerance": _tol(c),
             "tol_basis": c.tol_basis, "status": status, "reading": c.reading,
             "others": others, "reason": reason, "wall_s": run.get("wall") if run else None,
             "figure": _figure(run, c.figure), "paper_figure": c.paper_figure}
@@ -232,6 +232,11 @@ def _paper_cell(r: dict) -> str:
     return _fmt(r["expected"])
 
 
+def _ours(r: dict) -> str:
+    v = _fmt(r["value"])
+    return f"{v} {r['unit']}" if r.get("unit") and r["value"] is not None else v
+
+
 def _md_cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
 
@@ -252,7 +257,7 @@ def _markdown(rows, rep_rows, runs, broken, quick, head) -> str:
             text = r["text"] + (f"; reading: {r['reading']}" if r["reading"] else "")
             tol = r["tolerance"] + (f" ({r['tol_basis']})" if r["tol_basis"] else "")
             lines.append("| " + " | ".join(_md_cell(x) for x in (
-                r["id"], r["kind"], text, r["where"], _paper_cell(r), _fmt(r["value"]), tol,
+                r["id"], r["kind"], text, r["where"], _paper_cell(r), _ours(r), tol,
                 r["status"], fig)) + " |")
             for o in r["others"]:
                 lines.append(f"|  | other reading | {_md_cell(o['label'])} |  |  | "
@@ -362,7 +367,7 @@ def _html(rows, rep_rows, runs, broken, quick, head) -> str:
             body.append(
                 f"<tr><td><b>{e(r['id'])}</b><br>{e(r['kind'])}</td><td>{''.join(claim)}</td>"
                 f"<td>{e(r['where'])}</td><td>{e(_paper_cell(r))}</td>"
-                f"<td>{e(_fmt(r['value']))}</td><td>{tol}</td>"
+                f"<td>{e(_ours(r))}</td><td>{tol}</td>"
                 f"<td class='{_status_class(r['status'])}'>{e(r['status'])}</td>"
                 f"<td>{_html_figure(r)}</td></tr>")
         body.append("</table>")

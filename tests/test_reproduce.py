@@ -1,8 +1,9 @@
 """`spaced-origami reproduce --quick`: every case runs, and no claim that passed before fails.
 
 The baseline (tests/data/reproduce_baseline.json) lists the claims that passed
-when it was last recorded with ``python tests/test_reproduce.py --record``; a
-claim may join it, but one in it that now fails is a regression.
+when it was last recorded with ``python tests/test_reproduce.py --record`` (with their
+kinds and the headline); a claim may join it, but one in it that now fails is a
+regression.
 """
 
 import json
@@ -78,10 +79,24 @@ def test_html_report_is_tables_with_status_and_figures(report):
     assert page.count("<blockquote>") == len(quoted)
 
 
-if __name__ == "__main__" and "--record" in sys.argv:
-    out = ROOT / "runs" / "reproduce-baseline"
-    reproduce(out=out, quick=True, progress=True, cases_dir=ROOT / "cases")
-    rows = json.loads((out / "claims.json").read_text())["claims"]
+def record(claims_json: Path) -> int:
+    """Write the baseline from a quick run's claims.json; returns the number passing."""
+    data = json.loads(Path(claims_json).read_text())
+    rows = data["claims"]
     passing = sorted(r["id"] for r in rows if r["status"] == "pass")
-    BASELINE.write_text(json.dumps({"passing": passing}, indent=1) + "\n")
-    print(f"{len(passing)} passing claims recorded in {BASELINE}")
+    BASELINE.write_text(json.dumps({"passing": passing, "headline": data["headline"],
+                                    "kinds": {r["id"]: r["kind"] for r in rows}},
+                                   indent=1) + "\n")
+    return len(passing)
+
+
+if __name__ == "__main__" and "--record" in sys.argv:
+    # python tests/test_reproduce.py --record [claims.json of a quick run]
+    args = [a for a in sys.argv[1:] if a != "--record"]
+    if args:
+        src = Path(args[0])
+    else:
+        out = ROOT / "runs" / "reproduce-baseline"
+        reproduce(out=out, quick=True, progress=True, cases_dir=ROOT / "cases")
+        src = out / "claims.json"
+    print(f"{record(src)} passing claims recorded in {BASELINE}")
