@@ -101,8 +101,18 @@ def stretches(sm: SceneMesh, x: NDArray[np.float64], beta0: float) -> tuple[CArr
 
 def coefficients(sm: SceneMesh, x: NDArray[np.float64], beta0: float,
                  elements: NDArray[np.int64] | None = None) -> dict[str, CArray]:
-    """``a11, a12, a22, m`` at quadrature points ``x`` (2, nel, nq) of ``elements``."""
+    """``a11, a12, a22, m`` at quadrature points ``x`` (2, nel, nq) of ``elements``.
+
+    Region labels: :data:`REGION_PML`, :data:`REGION_AIR` or the index of a medium of the
+    scene; any other label is a ValueError (it would silently read as air).
+    """
     region = sm.region if elements is None else sm.region[elements]
+    n_media = len(sm.scene.media)
+    bad = (region < REGION_PML) | (region >= n_media)
+    if np.any(bad):
+        raise ValueError(f"SceneMesh.region holds labels {sorted(set(region[bad].tolist()))}; "
+                         f"allowed: {REGION_PML} (PML), {REGION_AIR} (air), 0..{n_media - 1} "
+                         "(the scene's media)")
     reg = region[:, None] * np.ones(x.shape[2], dtype=np.int64)[None, :]
     a11 = np.ones(reg.shape, complex)
     a22 = np.ones(reg.shape, complex)
@@ -116,8 +126,6 @@ def coefficients(sm: SceneMesh, x: NDArray[np.float64], beta0: float,
     if pml.any() and sm.pml_thickness > 0:
         sx, sy = stretches(sm, x[:, pml], beta0)
         a11[pml], a22[pml], m[pml] = sy / sx, sx / sy, sx * sy
-    assert not np.any(reg < REGION_PML)
-    _ = REGION_AIR
     return dict(a11=a11, a12=a12, a22=a22, m=m)
 
 
