@@ -60,6 +60,7 @@ class Factorization:
         self.positive_definite = positive_definite
 
     def solve(self, rhs: Array) -> Array:
+        """Solution of K u = rhs for (n,) or (n, k) right-hand sides (units of rhs / K)."""
         return self._solve(np.asarray(rhs, dtype=float))
 
 
@@ -249,6 +250,7 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
 
 def _threaded(fn: Callable[[Array], Array]) -> Callable[[Array], Array]:
     def run(b: Array) -> Array:
+        """``fn(b)`` with single-threaded BLAS."""
         with blas_threads(BLAS_THREADS):
             return fn(b)
     return run

@@ -100,6 +100,7 @@ class StackMesh:
 
     @property
     def counts(self) -> dict[str, int]:
+        """Mesh sizes: nodes, DOF, triangles, bars, hinges (and of each hinge kind)."""
         m = self.model
         return dict(nodes=m.n_nodes, dof=m.n_dof, triangles=int(self.triangles.shape[0]),
                     bars=int(m.bars.shape[0]), hinges=int(m.hinges.shape[0]),
@@ -567,6 +568,7 @@ def _link_hinges(stack: Stack, X0: Array, link_nodes: IntArray, tri: _Triangulat
     sign = np.sign(np.einsum("ni,ni->n", lean, y_ref))
 
     def panel_wing(a_: IntArray, b_: IntArray, side_sign: float) -> IntArray:
+        """The panel wing node of each hinge a-b on the side ``side_sign`` x lean."""
         cand = edges.wings(a_, b_, X0.shape[0])
         mid = 0.5 * (X0[a_] + X0[b_])
         side = side_sign * np.einsum("nki,ni->nk", X0[cand] - mid[:, None], lean)

@@ -190,10 +190,12 @@ class BarHingeModel:
     # ---------------------------------------------------------------- sizes
     @property
     def n_nodes(self) -> int:
+        """Number of nodes."""
         return self.X0.shape[0]
 
     @property
     def n_dof(self) -> int:
+        """Number of degrees of freedom (3 per node)."""
         return 3 * self.X0.shape[0]
 
     def with_hinge_stiffness(self, k_hinge: Array) -> BarHingeModel:
@@ -202,6 +204,7 @@ class BarHingeModel:
                        phi0=self.phi0)
 
     def assembler(self, free: NDArray[np.bool_]) -> SparseAssembler:
+        """The sparsity pattern and scatter maps of the free-DOF set ``free`` (cached)."""
         key = np.packbits(free).tobytes()
         if key not in self._assemblers:
             self._assemblers[key] = SparseAssembler(self.bars, self.hinges, free)

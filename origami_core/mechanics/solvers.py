@@ -121,10 +121,12 @@ class PathResult:
 
     @property
     def n_increments(self) -> int:
+        """Number of converged increments (the start state not counted)."""
         return int(self.lam.size - 1)
 
     @property
     def total_iterations(self) -> int:
+        """Corrector iterations summed over the path."""
         return int(self.iterations.sum())
 
 
