@@ -8,11 +8,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["stiffness_vs_eta", "polar", "eta_star_gamma", "sensitivity", "folding_paths",
-           "load_displacement"]
+__all__ = ["stiffness_vs_eta_figure", "polar_stiffness_figure", "eta_star_gamma_figure",
+           "sensitivity_figure", "folding_paths_figure", "load_displacement_figure"]
 
 
-def stiffness_vs_eta(ds, eta_star: float, K_star: float):
+def stiffness_vs_eta_figure(ds, eta_star: float, K_star: float):
     """K_x, K_y, K_z versus eta (the paper's Fig. Stiffness(b), left)."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for k, c in (("K_x", "C0"), ("K_y", "C1"), ("K_z", "C2")):
@@ -22,14 +22,14 @@ def stiffness_vs_eta(ds, eta_star: float, K_star: float):
         out = ~ds.reachable.values  # past the self-locking angle: interpenetrating states
         ax.fill_between(ds.eta, 0, 1, where=out, color="0.85", transform=ax.get_xaxis_transform(),
                         label="theta past the locking angle")
-    ax.set(xlabel="link orientation eta [deg]", ylabel="stiffness [N/m]",
+    ax.set(xlabel="link orientation eta [deg]", ylabel="stiffness [N m$^{-1}$]",
            title=f"Locked basic assembly, theta = {ds.attrs.get('theta_deg', 0):.0f} deg")
     ax.legend()
     ax.grid(True, which="both", alpha=0.3)
     return fig
 
 
-def polar(ds, eta_star: float):
+def polar_stiffness_figure(ds, eta_star: float):
     """Polar in-plane stiffness K_xy(phi) for several eta (Fig. Stiffness(b), right)."""
     fig = plt.figure(figsize=(5, 5))
     ax = fig.add_subplot(projection="polar")
@@ -37,12 +37,12 @@ def polar(ds, eta_star: float):
     for e in ds.eta_polar.values:
         lw = 2.5 if abs(e - np.rad2deg(eta_star)) < 1e-6 else 1.0
         ax.plot(phi, ds.K_xy.sel(eta_polar=e), lw=lw, label=f"eta = {e:.1f} deg")
-    ax.set_title("K_xy [N/m] by in-plane load direction")
+    ax.set_title("K_xy [N m$^{-1}$] by in-plane load direction")
     ax.legend(loc="lower left", bbox_to_anchor=(0.9, -0.1), fontsize=8)
     return fig
 
 
-def eta_star_gamma(ds):
+def eta_star_gamma_figure(ds):
     """eta* and K* versus the sector angle gamma (Fig. Stiffness(c))."""
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(ds.gamma, ds.eta_star_gamma, "o-", label="eta*")
@@ -50,12 +50,12 @@ def eta_star_gamma(ds):
     ax.set(xlabel="sector angle gamma [deg]", ylabel="eta* [deg]", title="Isotropic design")
     ax2 = ax.twinx()
     ax2.semilogy(ds.gamma, ds.K_star_gamma, "s-", color="C3", label="K*")
-    ax2.set_ylabel("K* [N/m]", color="C3")
+    ax2.set_ylabel("K* [N m$^{-1}$]", color="C3")
     ax.legend(loc="upper left")
     return fig
 
 
-def sensitivity(ds, eta_paper: float, K_paper: float):
+def sensitivity_figure(ds, eta_paper: float, K_paper: float):
     """eta* and K* of every sensitivity run against the paper's point."""
     fig, ax = plt.subplots(figsize=(7, 5))
     runs = [str(r) for r in ds.run.values]
@@ -64,13 +64,14 @@ def sensitivity(ds, eta_paper: float, K_paper: float):
             ax.semilogy(e, k, "o")
             ax.annotate(r, (e, k), fontsize=6)
     ax.semilogy(eta_paper, K_paper, "k*", ms=14, label="paper")
-    ax.set(xlabel="eta* [deg]", ylabel="K* [N/m]", title="Sensitivity of eta*, K* to open choices")
+    ax.set(xlabel="eta* [deg]", ylabel="K* [N m$^{-1}$]",
+           title="Sensitivity of eta*, K* to open choices")
     ax.legend()
     ax.grid(True, which="both", alpha=0.3)
     return fig
 
 
-def folding_paths(ds):
+def folding_paths_figure(ds):
     """Elastic beta(theta) against the rigid path (Fig. FoldingPaths (i))."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for n, path in enumerate(ds.path.values):
@@ -83,7 +84,7 @@ def folding_paths(ds):
     return fig
 
 
-def load_displacement(ds):
+def load_displacement_figure(ds):
     """Folding force per node versus Delta (Fig. FoldingPaths (ii))."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for path in ds.path.values:

@@ -461,7 +461,8 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
         },
         coords={"path": [r[0] for r in runs], "step": np.arange(n),
                 "eta": ("path", [np.rad2deg(r[1]) for r in runs], dict(units="deg")),
-                "E_factor": ("path", [r[2] for r in runs])},
+                "E_factor": ("path", [r[2] for r in runs],
+                             dict(units="1", long_name="E / E0 of the path"))},
     )
     wall = time.perf_counter() - t0
     ds.attrs.update(solver="MGDCM", wall_s=wall, supports=p.supports, perturb=p.perturb,

@@ -129,12 +129,13 @@ class Stiffness(Pipeline):
             "wall_s_pipeline": st.wall_s,
         }
         figs = {
-            "stiffness_vs_eta": figures.stiffness_vs_eta(ds, eta_star, K_star),
-            "polar_stiffness": figures.polar(ds, eta_star),
-            "eta_star_gamma": figures.eta_star_gamma(ds),
+            "stiffness_vs_eta": figures.stiffness_vs_eta_figure(ds, eta_star, K_star),
+            "polar_stiffness": figures.polar_stiffness_figure(ds, eta_star),
+            "eta_star_gamma": figures.eta_star_gamma_figure(ds),
         }
         if sens_rows:
-            figs["sensitivity"] = figures.sensitivity(ds, PAPER_ETA_STAR_DEG, PAPER_K_STAR)
+            figs["sensitivity"] = figures.sensitivity_figure(ds, PAPER_ETA_STAR_DEG,
+                                                           PAPER_K_STAR)
         return PipelineResult(dataset=ds, summary=summary, figures=figs)
 
 
@@ -221,6 +222,6 @@ class FoldingPaths(Pipeline):
             summary["eta90_transition_theta_by_E_deg"] = ts
             falls = None not in ts and bool(np.all(np.diff(ts) < 0))
             summary["eta90_transition_trend_with_E"] = "decreasing" if falls else "not decreasing"
-        figs = {"folding_paths": figures.folding_paths(ds),
-                "load_displacement": figures.load_displacement(ds)}
+        figs = {"folding_paths": figures.folding_paths_figure(ds),
+                "load_displacement": figures.load_displacement_figure(ds)}
         return PipelineResult(dataset=ds, summary=summary, figures=figs)

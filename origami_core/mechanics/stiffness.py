@@ -482,20 +482,20 @@ def stiffness_study(p: StiffnessParams, quick: bool = False) -> StiffnessStudy:
     reach = p.theta <= lock + 1e-12
     ds = xr.Dataset(
         {
-            "K_x": ("eta", K[:, 0], dict(units="N/m", long_name="stiffness along x")),
-            "K_y": ("eta", K[:, 1], dict(units="N/m", long_name="stiffness along y")),
-            "K_z": ("eta", K[:, 2], dict(units="N/m", long_name="stiffness along z")),
+            "K_x": ("eta", K[:, 0], dict(units="N m-1", long_name="stiffness along x")),
+            "K_y": ("eta", K[:, 1], dict(units="N m-1", long_name="stiffness along y")),
+            "K_z": ("eta", K[:, 2], dict(units="N m-1", long_name="stiffness along z")),
             "locking_angle": ("eta", np.rad2deg(lock), dict(
                 units="deg", long_name="self-locking angle (90: flat-foldable)")),
             "reachable": ("eta", reach, dict(
                 long_name="theta <= locking angle (else the rigid state interpenetrates)")),
             "compliance": (("eta", "axis", "load"), C,
-                           dict(units="m/N", long_name="mean top-node displacement per N")),
+                           dict(units="m N-1", long_name="mean top-node displacement per N")),
             "K_xy": (("eta_polar", "phi"), Kxy,
-                     dict(units="N/m", long_name="in-plane stiffness by load direction")),
+                     dict(units="N m-1", long_name="in-plane stiffness by load direction")),
             "eta_star_gamma": ("gamma", np.rad2deg(eta_g),
                                dict(units="deg", long_name="isotropic link orientation")),
-            "K_star_gamma": ("gamma", K_g, dict(units="N/m",
+            "K_star_gamma": ("gamma", K_g, dict(units="N m-1",
                                                 long_name="isotropic in-plane stiffness")),
         },
         coords={
@@ -510,7 +510,7 @@ def stiffness_study(p: StiffnessParams, quick: bool = False) -> StiffnessStudy:
         ds["sens_eta_star"] = ("run", np.rad2deg([r[2] for r in rows]),
                                dict(units="deg", long_name="eta* of the sensitivity run"))
         ds["sens_K_star"] = ("run", np.array([r[3] for r in rows]),
-                             dict(units="N/m", long_name="K* of the sensitivity run"))
+                             dict(units="N m-1", long_name="K* of the sensitivity run"))
         ds = ds.assign_coords(run=[f"{r[0]}={r[1]}" for r in rows])
     n_nodes = locked_mesh(cell, Link(float(eta[0]), p.d, p.w, p.t), p.theta, u=(p.u1, p.u2),
                           v=p.v).model.n_nodes
