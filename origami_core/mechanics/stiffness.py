@@ -44,7 +44,7 @@ from ..validation import check_range
 from .linalg import factorize
 from .materials import MYLAR, PAPERBOARD, Material
 from .mesh import SUPPORTS, StackMesh, fixed_dofs, mesh_stack
-from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK
+from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, BarHingeModel
 
 if TYPE_CHECKING:
     from .pipelines import StiffnessParams
@@ -87,6 +87,7 @@ class LockedStiffness:
 
     @property
     def coupling(self) -> float:
+        """|C_xy| / sqrt(C_xx C_yy) [-]."""
         C = self.compliance
         return float(abs(0.5 * (C[0, 1] + C[1, 0])) / np.sqrt(C[0, 0] * C[1, 1]))
 
@@ -138,7 +139,8 @@ def locked_setup(mesh: StackMesh, supports: str, locks: str, lock_factor: float
 
 
 def locked_response(mesh: StackMesh, supports: str = "axis", locks: str = "a_line",
-                    lock_factor: float = DEFAULTS["lock_factor"]):
+                    lock_factor: float = DEFAULTS["lock_factor"]
+                    ) -> tuple[Array, Array, BarHingeModel]:
     """Linear response of the locked stack to a total force of 1 N on the top-layer
     nodes along x, y and z: ``(C, u, model)`` with the compliance ``C`` (3, 3) [m/N]
     (see LockedStiffness), the displacements ``u`` (n_dof, 3) [m] of the three load
