@@ -259,7 +259,7 @@ def _ridge_count(cell: MiuraCell, link: Link, theta: Array) -> Array:
 def _ridge_blocks(cell: MiuraCell, link: Link, theta_max: Array, rows: int):
     """Yield ``(m, theta, exists)`` for the odd ridges passed below ``theta_max`` [rad], in
     blocks of ascending m (memory bounded: about 2^20 values per block)."""
-    n = int(np.max(_ridge_count(cell, link, theta_max), initial=0.0))
+    n = int(np.max(_ridge_count(cell, link, theta_max[..., None]), initial=0.0))
     block = max(1, min(n, 2**20 // max(rows, 1)))
     for start in range(0, n, block):
         m = 2.0 * np.arange(start, min(n, start + block)) + 1.0
@@ -274,66 +274,110 @@ def _theta_samples(n_theta: int) -> Array:
                       np.pi / 2 - np.logspace(-1.5, -11, 20))
 
 
+def _golden_min(f, a: Array, b: Array, iters: int) -> tuple[Array, Array]:
+    """Golden-section search for the minimum of ``f`` on [a, b] (arrays, elementwise):
+    returns ``(argmin, min)`` after ``iters`` steps (bracket shrinks by 0.618 each)."""
+    phi = (np.sqrt(5.0) - 1.0) / 2.0
+    c, e = b - phi * (b - a), a + phi * (b - a)
+    fc, fe = f(c), f(e)
+    for _ in range(iters):
+        left = fc < fe
+        b = np.where(left, e, b)
+        a = np.where(left, a, c)
+        c, e = np.where(left, b - phi * (b - a), e), np.where(left, c, a + phi * (b - a))
+        f_new = f(np.where(left, c, e))
+        fc, fe = np.where(left, f_new, fe), np.where(left, fc, f_new)
+    return np.where(fc < fe, c, e), np.minimum(fc, fe)
+
+
+def _local_minima(cell: MiuraCell, eta: Array, d: Array, th: Array, mg: Array,
+                  keep: NDArray[np.bool_], iters: int) -> tuple[NDArray[np.int64], Array, Array]:
+    """Refine the local minima of a sampled margin by golden-section search.
+
+    ``eta``, ``d``: the designs, shape (R,); ``th`` (n,) the samples, ``mg`` (R, n) the
+    margin there; ``keep`` (R, n - 2) which interior samples may be refined.  Each
+    interior sample below its left and not above its right neighbour is refined on its
+    two neighbouring intervals (only these points are evaluated: a sparse set, not the
+    grid).  Returns
+    ``(rows, theta, margin)``: the design index of each refined minimum, and the minimum.
+    """
+    inner = keep & (mg[:, 1:-1] < mg[:, :-2]) & (mg[:, 1:-1] <= mg[:, 2:])
+    rows, i = np.nonzero(inner)
+    lk = link_grid(eta[rows], d[rows])
+    t, f = _golden_min(lambda x: contact_margin(cell, lk, x), th[i], th[i + 2], iters)
+    return rows, t, f
+
+
 def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: int = 361,
                        iters: int = 60) -> Array:
     """Fold angle [rad] of first panel contact, broadcast over ``eta`` and ``d``.
 
     Returns pi/2 where no contact happens before the flat state (flat-foldable).
     The margin of :func:`contact_margin` is evaluated at ``n_theta`` fold angles
-    in (0, pi/2) plus 20 clustered towards pi/2 (:func:`_theta_samples`) and, exactly,
-    at every ridge crossing (:func:`ridge_crossings`, its V-shaped minima, whose
-    penetration windows can be far narrower than the sampling); the first
-    penetration is refined by bisection (``iters`` halvings: ~1e-18 rad).  A contact
-    closer than 1e-11 rad to the flat state counts as flat-foldable.  eta = pi/2
-    touches with zero gap at every theta > 0 (margin = 0 up to rounding) and is
-    flat-foldable by the paper's reading; it is mapped to pi/2 here (see :func:`classify`).
+    in (0, pi/2) plus 20 clustered towards pi/2 (:func:`_theta_samples`); exactly
+    at every ridge crossing (:func:`ridge_crossings`: its V-shaped minima, whose
+    penetration windows can be far narrower than the sampling); and at every
+    local minimum of the samples, refined by golden-section search (a smooth dip
+    next to a ridge).  The first penetration among these is refined by bisection
+    (``iters`` halvings: ~1e-18 rad) from the last point known to be clear.  A
+    contact closer than 1e-11 rad to the flat state counts as flat-foldable.
+    eta = pi/2 touches with zero gap at every theta > 0 (margin = 0 up to rounding)
+    and is flat-foldable by the paper's reading; it is mapped to pi/2 here (see
+    :func:`classify`).
     """
     eta = link_grid(eta, d).eta
     d = np.asarray(d, dtype=float)
     shape = np.broadcast_shapes(eta.shape, d.shape)
-    e = np.broadcast_to(eta, shape)[..., None]
-    dd = np.broadcast_to(d, shape)[..., None]
+    # the grid as one axis of designs (R,); samples on a trailing axis
+    eta_b, d_b = np.broadcast_to(eta, shape).ravel(), np.broadcast_to(d, shape).ravel()
     th = _theta_samples(n_theta)
-    lk = link_grid(e, dd)
-    scale = dd * 1e-12
+    lk = link_grid(eta_b[:, None], d_b[:, None])
+    scale = d_b * 1e-12
 
-    # first sampled penetration: brackets [previous sample, first penetrating sample]
-    hit = contact_margin(cell, lk, th) < -scale
+    # first sampled penetration
+    mg = contact_margin(cell, lk, th)
+    hit = mg < -scale[..., None]
     any_hit = hit.any(axis=-1)
     k = np.argmax(hit, axis=-1)
-    lo = np.where(k > 0, th[np.maximum(k - 1, 0)], 0.0)
-    hi = th[k]
+    lo_s = np.where(k > 0, th[np.maximum(k - 1, 0)], 0.0)
+    bound = np.where(any_hit, th[k], th[-1])
+    first = bound.copy()  # earliest penetrating point found so far
 
-    # a ridge crossing before it that penetrates: the first such ridge m brackets
-    # [max(ridge m - 2, the sample below), ridge m]
-    bound = np.where(any_hit, hi, th[-1])
-    m_first = np.zeros(shape)
-    t_first = np.full(shape, np.pi / 2)
-    for m, t, ok in _ridge_blocks(cell, lk, bound, int(np.prod(shape))):
+    # penetrating ridge crossings (exact V-shaped minima) before it
+    m_first = np.zeros(eta_b.shape)
+    for m, t, ok in _ridge_blocks(cell, lk, bound, eta_b.size):
         t_eval = np.where(ok, t, bound[..., None])
-        pen = ok & (contact_margin(cell, lk, t_eval) < -scale)
+        pen = ok & (contact_margin(cell, lk, t_eval) < -scale[..., None])
         new = pen.any(axis=-1) & (m_first == 0)
         j = np.argmax(pen, axis=-1)
         m_first = np.where(new, m[j], m_first)
-        t_first = np.where(new, np.take_along_axis(t_eval, j[..., None], -1)[..., 0], t_first)
+        first = np.where(new, np.take_along_axis(t_eval, j[..., None], -1)[..., 0], first)
         if np.all(m_first > 0):
             break
-    at_ridge = m_first > 0
-    t_prev, _ = ridge_crossings(cell, link_grid(eta, d), np.maximum(m_first - 2.0, 1.0))
+    t_prev, _ = ridge_crossings(cell, link_grid(eta_b, d_b), np.maximum(m_first - 2.0, 1.0))
     t_prev = np.where(m_first > 1, t_prev, 0.0)
-    below = np.searchsorted(th, t_first) - 1
-    t_below = np.where(below >= 0, th[np.maximum(below, 0)], 0.0)
-    lo = np.where(at_ridge, np.maximum(t_prev, t_below), lo)[..., None]
-    hi = np.where(at_ridge, t_first, hi)[..., None]
 
+    # penetrating smooth minima between the samples before it
+    keep = (th[2:] <= bound[..., None]) & ~hit[..., 1:-1]
+    rows, t_g, f_g = _local_minima(cell, eta_b, d_b, th, mg, keep, iters)
+    pen = (f_g < -scale[rows]) & (t_g < first[rows])
+    np.minimum.at(first, rows[pen], t_g[pen])
+
+    found = first < bound
+    below = np.searchsorted(th, first) - 1
+    t_below = np.where(below >= 0, th[np.maximum(below, 0)], 0.0)
+    at_ridge = found & (m_first > 0)
+    lo = np.where(found, np.where(at_ridge, np.maximum(t_prev, t_below), t_below), lo_s)
+    lo = np.minimum(lo, first)[..., None]
+    hi = first[..., None]
     for _ in range(iters):
         mid = 0.5 * (lo + hi)
-        pen = contact_margin(cell, lk, mid) < -scale
+        pen = contact_margin(cell, lk, mid) < -scale[..., None]
         hi = np.where(pen, mid, hi)
         lo = np.where(pen, lo, mid)
-    out = np.where(any_hit | at_ridge, hi[..., 0], np.pi / 2)
-    perpendicular = np.abs(np.broadcast_to(eta, shape) - np.pi / 2) < SNAP
-    return np.where(perpendicular, np.pi / 2, out)
+    out = np.where(any_hit | found, hi[..., 0], np.pi / 2)
+    perpendicular = np.abs(eta_b - np.pi / 2) < SNAP
+    return np.where(perpendicular, np.pi / 2, out).reshape(shape)
 
 
 def contact_margin_min(cell: MiuraCell, eta: ArrayLike, d: ArrayLike,
@@ -342,56 +386,40 @@ def contact_margin_min(cell: MiuraCell, eta: ArrayLike, d: ArrayLike,
     """Minimum [m] of :func:`contact_margin` over the rigid path, theta in [0, theta_max].
 
     Broadcast over ``eta`` [rad] and ``d`` [m]; returns ``(margin_min, theta_at)``
-    [m, rad].  The candidates are the ends, every ridge crossing below ``theta_max``
-    (the V-shaped minima, exact: :func:`ridge_crossings`) and every local minimum of
-    the margin sampled as in :func:`locking_angle_grid`, refined by golden-section
-    search over its two neighbouring intervals (``iters`` steps).
+    [m, rad].  The candidates are the samples of :func:`locking_angle_grid` with the
+    ends, every ridge crossing below ``theta_max`` (the V-shaped minima, exact:
+    :func:`ridge_crossings`) and every local minimum of the samples, refined by
+    golden-section search over its two neighbouring intervals (``iters`` steps).
     """
     eta = link_grid(eta, d).eta
     d = np.asarray(d, dtype=float)
     shape = np.broadcast_shapes(eta.shape, d.shape)
-    lk = link_grid(np.broadcast_to(eta, shape)[..., None], np.broadcast_to(d, shape)[..., None])
+    eta_b, d_b = np.broadcast_to(eta, shape).ravel(), np.broadcast_to(d, shape).ravel()
+    lk = link_grid(eta_b[:, None], d_b[:, None])
     tmax = float(check_theta(theta_max, "theta_max"))
-    th = np.concatenate([[0.0], _theta_samples(n_theta), [np.pi / 2]])
-    th = np.unique(np.minimum(th, tmax))
-
-    def margin(theta: Array) -> Array:
-        return contact_margin(cell, lk, theta)
-
-    mg = margin(th)
+    th = np.unique(np.minimum(np.concatenate([[0.0], _theta_samples(n_theta), [np.pi / 2]]),
+                              tmax))
+    mg = contact_margin(cell, lk, th)
     best = mg.min(axis=-1)
     where_ = th[np.argmin(mg, axis=-1)]
     if th.size >= 3:
-        # local minima of the samples: golden-section search on [th[i-1], th[i+1]]
-        inner = (mg[..., 1:-1] <= mg[..., :-2]) & (mg[..., 1:-1] <= mg[..., 2:])
-        a = np.broadcast_to(th[:-2], inner.shape).copy()
-        b = np.broadcast_to(th[2:], inner.shape).copy()
-        phi = (np.sqrt(5.0) - 1.0) / 2.0
-        c, e = b - phi * (b - a), a + phi * (b - a)
-        fc, fe = margin(c), margin(e)
-        for _ in range(iters):
-            left = fc < fe
-            b = np.where(left, e, b)
-            a = np.where(left, a, c)
-            c, e = np.where(left, b - phi * (b - a), e), np.where(left, c, a + phi * (b - a))
-            f_new = margin(np.where(left, c, e))
-            fc, fe = np.where(left, f_new, fe), np.where(left, fc, f_new)
-        t_loc = np.where(fc < fe, c, e)
-        f_loc = np.where(inner, np.minimum(fc, fe), np.inf)
-        j = np.argmin(f_loc, axis=-1)
-        f_j = np.take_along_axis(f_loc, j[..., None], -1)[..., 0]
-        better = f_j < best
-        best = np.where(better, f_j, best)
-        where_ = np.where(better, np.take_along_axis(t_loc, j[..., None], -1)[..., 0], where_)
-    for _, t, ok in _ridge_blocks(cell, lk, np.full(shape, np.nextafter(tmax, np.inf)),
-                                  int(np.prod(shape))):
-        f = np.where(ok, margin(np.where(ok, t, 0.0)), np.inf)
+        rows, t_g, f_g = _local_minima(cell, eta_b, d_b, th, mg,
+                                       np.ones(mg[:, 1:-1].shape, bool), iters)
+        # the lowest refined minimum of each design: sort by (design, margin), take firsts
+        order = np.lexsort((f_g, rows))
+        r, first = np.unique(rows[order], return_index=True)
+        f_r, t_r = f_g[order][first], t_g[order][first]
+        better = f_r < best[r]
+        best[r[better]], where_[r[better]] = f_r[better], t_r[better]
+    for _, t, ok in _ridge_blocks(cell, lk, np.full(eta_b.shape, np.nextafter(tmax, np.inf)),
+                                  eta_b.size):
+        f = np.where(ok, contact_margin(cell, lk, np.where(ok, t, 0.0)), np.inf)
         j = np.argmin(f, axis=-1)
         f_j = np.take_along_axis(f, j[..., None], -1)[..., 0]
         better = f_j < best
         best = np.where(better, f_j, best)
         where_ = np.where(better, np.take_along_axis(t, j[..., None], -1)[..., 0], where_)
-    return best, where_
+    return best.reshape(shape), where_.reshape(shape)
 
 
 @dataclass(frozen=True)

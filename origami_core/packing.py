@@ -8,7 +8,8 @@ state is theta = 85 deg, the deployed one theta = 0.  For a uniform block of
 
 (links lie between their two panels, so they never widen the union of the
 sheets' boxes); :meth:`origami_core.stack.StackState.volume` computes the same
-from vertex coordinates and the tests check the two agree.
+from vertex coordinates and the tests check the two agree.  :func:`packing_ratio`
+takes either a uniform block (cell and link) or any :class:`~origami_core.stack.Stack`.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from .geometry import Link, MiuraCell, check_theta
 from .kinematics import link_grid, locking_angle_grid, top_offset
+from .stack import Stack
+from .validation import check_count
 
 __all__ = ["block_volume", "packing_ratio", "packing_ratio_grid", "STOWED_THETA"]
 
@@ -32,6 +35,7 @@ def block_volume(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, theta: ArrayLike
     g = cell.geometry(th)
     off = top_offset(cell, link_grid(eta), th) * np.asarray(d, dtype=float)[..., None]
     gaps = n_layers - 1
+    # the circumscribed cuboid of Sec. 4.3, from Eq. Constants and Eq. Delta_xyz
     ex = nx * g.S
     ey = ny * g.L + (g.V if nx >= 1 else 0.0) + gaps * np.abs(off[..., 1])
     ez = g.H + gaps * np.abs(off[..., 2])
@@ -51,10 +55,7 @@ def packing_ratio_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, *, m: int 
     d = np.asarray(d, dtype=float)
     if n_layers < 2:
         raise ValueError(f"n_layers = {n_layers} must be >= 2 (one layer has no deployed volume)")
-    for name, v in (("m", m), ("n", n)):
-        if int(v) != v or v < 1:
-            raise ValueError(f"{name} = {v} must be an integer >= 1")
-    nx, ny = 2 * m, 2 * n
+    nx, ny = 2 * int(check_count("m", m, 1)), 2 * int(check_count("n", n, 1))
     # the ratio is scale-free: evaluate it in units of the panel size, so that tiny or
     # huge lengths (a = 1e-300 m) neither underflow nor overflow
     scale = max(cell.a, cell.b)
@@ -72,28 +73,56 @@ def packing_ratio_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, *, m: int 
     return ratio, reachable
 
 
-def packing_ratio(cell: MiuraCell, link: Link, *, m: int = 4, n: int = 3, n_layers: int = 2,
-                  theta_stowed: float = STOWED_THETA, allow_locking: bool = False) -> float:
-    """Packing ratio of an m x n-cell, ``n_layers`` block (the paper's 4 x 3 x 2 default).
+def _locks_before(lock: float, theta_stowed: float, allow_locking: bool, what: str) -> float:
+    """The fold angle [rad] a packing ratio is evaluated at: ``theta_stowed``, or the locking
+    angle ``lock`` if the design self-locks first (ValueError unless ``allow_locking``)."""
+    if lock >= theta_stowed:
+        return theta_stowed
+    if not allow_locking:
+        raise ValueError(
+            f"{what} self-locks at theta = {np.rad2deg(lock):.3f} deg < theta_stowed = "
+            f"{np.rad2deg(theta_stowed):g} deg; pass allow_locking=True for the ratio at the "
+            "locking angle")
+    return lock
 
-    Deployed volume (theta = 0) over the volume at ``theta_stowed`` (85 deg).
-    A design that self-locks before ``theta_stowed`` cannot reach it: ValueError
-    unless ``allow_locking`` (then the ratio at its locking angle is returned).
+
+def packing_ratio(design: MiuraCell | Stack, link: Link | None = None, *, m: int = 4, n: int = 3,
+                  n_layers: int = 2, theta_stowed: float = STOWED_THETA,
+                  allow_locking: bool = False) -> float:
+    """Packing ratio (Sec. 4.3): deployed cuboid volume (theta = 0) over the stowed one.
+
+    ``design`` is a :class:`~origami_core.stack.Stack` (any layers, masks and links: the
+    volumes of its states' vertex bounding boxes), or a :class:`MiuraCell` with ``link``
+    for a uniform m x n-cell block of ``n_layers`` (closed form; the paper's 4 x 3 x 2
+    default).  The stowed state is ``theta_stowed`` [rad] (85 deg).  A design that
+    self-locks before it cannot reach it: ValueError unless ``allow_locking`` (then the
+    ratio at its locking angle is returned).
 
     >>> cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
     >>> round(packing_ratio(cell, Link(np.deg2rad(60), 0.08)), 2)
     6.55
+    >>> round(packing_ratio(Stack.uniform(cell, Link(np.deg2rad(60), 0.08), 2, 8, 6)), 2)
+    6.55
     """
+    theta_stowed = float(check_theta(theta_stowed, "theta_stowed"))
+    if isinstance(design, Stack):
+        if link is not None:
+            raise TypeError("packing_ratio(stack) takes no link: the stack has its own")
+        what = (f"eta = {np.rad2deg(design.link.eta):g} deg, d = {design.link.d:g} m"
+                if design.n_gaps else "the stack")
+        lock = design.link_class.locking_angle if design.n_gaps else np.pi / 2
+        th = _locks_before(lock, theta_stowed, allow_locking, what)
+        return design.state(0.0).volume / design.state(th).volume
+    if link is None:
+        raise TypeError("packing_ratio(cell, link): a MiuraCell needs a Link")
+    cell = design
     ratio, ok = packing_ratio_grid(cell, link.eta, link.d, m=m, n=n, n_layers=n_layers,
                                    theta_stowed=theta_stowed)
     if bool(ok):
         return float(ratio)
     lock = float(locking_angle_grid(cell, link.eta, link.d))
-    if not allow_locking:
-        raise ValueError(
-            f"eta = {np.rad2deg(link.eta):g} deg, d = {link.d:g} m self-locks at theta = "
-            f"{np.rad2deg(lock):.3f} deg < theta_stowed = {np.rad2deg(theta_stowed):g} deg; "
-            "pass allow_locking=True for the ratio at the locking angle")
+    th = _locks_before(lock, theta_stowed, allow_locking,
+                       f"eta = {np.rad2deg(link.eta):g} deg, d = {link.d:g} m")
     r, _ = packing_ratio_grid(cell, link.eta, link.d, m=m, n=n, n_layers=n_layers,
-                              theta_stowed=lock)
+                              theta_stowed=th)
     return float(r)

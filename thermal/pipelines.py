@@ -18,7 +18,7 @@ from origami_core.cases import param
 from origami_core.pipeline import Pipeline, PipelineResult, RunContext
 from origami_core.stack import Stack
 
-from .constants import ALUMINIUM_DENSITY, SIGMA, T_SPACE
+from .constants import ALUMINIUM_DENSITY, PAPER_SHIELD, SIGMA, T_SPACE
 from .materials import CONDUCTIVITIES, conductivity_model, emissivity_model
 from .models import PLATE_MODELS, ThermalSetup, paper_states, plate_view_factor, solve_states
 from .paper import paper_link_share
@@ -27,6 +27,7 @@ from .shield import heat_shield_stack, shield_state, sway_betas, top_collapse_ma
 __all__ = ["ShieldParams", "HeatShieldParams", "TradeParams", "HeatShield", "HeatShieldTrade"]
 
 _CONDUCTIVITY_MODELS = ("constant", *CONDUCTIVITIES)
+_P = PAPER_SHIELD  # the defaults: the paper's shield, Eq. Thermal_R inputs
 
 
 @dataclass(frozen=True)
@@ -37,22 +38,24 @@ class ShieldParams:
     ny: int = param(9, "triangle height in panel rows (Sheet.triangle)", lo=2, hi=200)
     gamma: float = param(np.deg2rad(60.0), "Miura sector angle", angle=True, lo=0, hi=90,
                          lo_open=True, hi_open=True)
-    area: float = param(249.75, "area of one layer; the cell (a = b) is scaled to give it",
+    area: float = param(_P["area"], "area of one layer; the cell (a = b) is scaled to give it",
                         unit="m^2", lo=0.0, hi=1e4, lo_open=True)
-    link_length: float = param(0.4, "link length d = layer spacing", unit="m", lo=0.0, hi=100.0,
-                               lo_open=True)
-    link_width: float = param(0.5, "link width w", unit="m", lo=0.0, hi=100.0, lo_open=True)
-    link_thickness: float = param(1e-3, "link thickness t", unit="m", lo=0.0, hi=1.0, lo_open=True)
-    T_hot: float = param(383.0, "hot (sun) side temperature T1", unit="K", lo=0.0, hi=1e5,
+    link_length: float = param(_P["link_length"], "link length d = layer spacing", unit="m",
+                               lo=0.0, hi=100.0, lo_open=True)
+    link_width: float = param(_P["link_width"], "link width w", unit="m", lo=0.0, hi=100.0,
+                              lo_open=True)
+    link_thickness: float = param(_P["link_thickness"], "link thickness t", unit="m", lo=0.0,
+                                  hi=1.0, lo_open=True)
+    T_hot: float = param(_P["T_hot"], "hot (sun) side temperature T1", unit="K", lo=0.0, hi=1e5,
                          lo_open=True)
-    T_cold: float = param(36.0, "cold (instrument) side temperature T2 (> 0: eps(T) and k(T) "
-                          "of the coupled model vanish at 0 K)", unit="K", lo=0.0, hi=1e5,
-                          lo_open=True)
-    emissivity: float = param(0.05, "emissivity of the sheets (paper: aluminium)", lo=0.0,
-                              hi=1.0, lo_open=True)
-    conductivity: float = param(237.0, "conductivity of the links (paper: aluminium)",
+    T_cold: float = param(_P["T_cold"], "cold (instrument) side temperature T2 (> 0: eps(T) "
+                          "and k(T) of the coupled model vanish at 0 K)", unit="K",
+                          lo=0.0, hi=1e5, lo_open=True)
+    emissivity: float = param(_P["emissivity"], "emissivity of the sheets (paper: aluminium)",
+                              lo=0.0, hi=1.0, lo_open=True)
+    conductivity: float = param(_P["conductivity"], "conductivity of the links (paper: aluminium)",
                                 unit="W/m/K", lo=0.0, hi=1e4)
-    sigma: float = param(5.7e-8, "Stefan-Boltzmann constant of Eq. Thermal_R (the paper's "
+    sigma: float = param(_P["sigma"], "Stefan-Boltzmann constant of Eq. Thermal_R (the paper's "
                          "rounded value; the coupled models use CODATA 5.670374419e-8)",
                          unit="W/m^2/K^4", lo=0.0, hi=1e-6, lo_open=True)
     emissivity_model: str = param("hagen-rubens", "eps(T) of the coupled model",
