@@ -8,6 +8,7 @@ import pytest
 import xarray as xr
 
 from origami_core.runner import run_case
+from tests.vocabulary import check_vocabulary
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
@@ -47,12 +48,15 @@ def test_acoustic_cloak_headlines(cloak):
         assert (out / "figures" / f"{fig}.png").is_file()
     assert set(ds.scene.values) == {"ground", "object", "cloak", "ideal"}
     assert np.isfinite(ds.s_model.values).all()
+    check_vocabulary(ds)
     assert s["residual_impedance"] < 1e-10
 
 
 def test_cloak_bandwidth(tmp_path, cloak):
     _, s, ds = _run("cloak_bandwidth", tmp_path)
     assert ds.ratio.dims == ("frequency", "incidence")
+    check_vocabulary(ds)  # incidence in deg, like every angle coordinate
+    assert np.isclose(ds.incidence.values, 45.0).any() and ds.incidence.attrs["units"] == "deg"
     assert 300.0 in s["frequencies_hz"] and 45.0 in s["incidence_deg"]
     # same scene and frequency as acoustic_cloak, on the sweep's 400 Hz mesh
     assert s["ratio_at_f0"] == pytest.approx(cloak[1]["ratio_cloak_object"], rel=0.03)
@@ -71,3 +75,5 @@ def test_cloak_deployment(tmp_path):
     # the folded stack does not cloak: the paper's "only when fully deployed"
     assert r[0] < 0.7 < r[-1]
     assert ds.plate_spacing.values[0] == pytest.approx(0.05)
+    check_vocabulary(ds)
+    assert list(ds.theta.values) == pytest.approx(s["theta_deg"])
