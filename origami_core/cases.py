@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import tomllib
 import types
@@ -161,6 +162,12 @@ def _check_bounds(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None
                 hi_open=hi_open, unit=unit)
 
 
+@functools.lru_cache(maxsize=256)
+def _type_hints(cls: type) -> dict[str, Any]:
+    """``typing.get_type_hints`` of a Params class (evaluated once per class)."""
+    return typing.get_type_hints(cls)
+
+
 def parse_params(cls: type, mapping: dict[str, Any] | None, where: str = "params") -> Any:
     """Validate a mapping from a case file into an instance of the dataclass ``cls``.
 
@@ -169,7 +176,7 @@ def parse_params(cls: type, mapping: dict[str, Any] | None, where: str = "params
     """
     mapping = dict(mapping or {})
     keys = case_keys(cls)
-    hints = typing.get_type_hints(cls)
+    hints = _type_hints(cls)
     kwargs: dict[str, Any] = {}
     for key, value in mapping.items():
         if key not in keys:

@@ -101,17 +101,28 @@ def imported_pipelines() -> tuple[str, ...]:
     return tuple(_IMPORTED.values())
 
 
-def pipelines() -> dict[str, Any]:
-    """All registered pipelines by name; a pipeline that fails to import maps to its error.
+_REGISTERED: dict[str, Any] | None = None  # the entry points, loaded once per process
 
-    Pipelines imported with :func:`import_pipeline` join (and override) the registered ones.
-    """
+
+def _load_registered() -> None:
+    global _REGISTERED
     found: dict[str, Any] = {}
     for ep in entry_points(group=GROUP):
         try:
             found[ep.name] = ep.load()
         except Exception as exc:  # report, never crash `list` because one package is broken
             found[ep.name] = exc
+    _REGISTERED = found
+
+
+def pipelines() -> dict[str, Any]:
+    """All registered pipelines by name; a pipeline that fails to import maps to its error.
+
+    Pipelines imported with :func:`import_pipeline` join (and override) the registered ones.
+    """
+    if _REGISTERED is None:
+        _load_registered()
+    found = dict(_REGISTERED or {})
     for name, spec in _IMPORTED.items():
         mod, _, attr = spec.partition(":")
         found[name] = getattr(importlib.import_module(mod), attr)
