@@ -117,10 +117,31 @@ class StackMesh:
         return float(np.mean(np.arccos(np.clip(cz, -1.0, 1.0))))
 
     @property
+    def node_link(self) -> IntArray:
+        """(n_nodes,) the link each node belongs to (its row of ``link_nodes``), -1 for
+        sheet (lattice) nodes."""
+        owner = np.full(self.model.n_nodes, -1, dtype=np.int64)
+        owner[self.link_nodes.ravel()] = np.repeat(np.arange(self.link_nodes.shape[0]), 4)
+        return owner
+
+    def in_one_link(self, elements: IntArray) -> NDArray[np.bool_]:
+        """(n_elements,) True for the elements (rows of node ids: bars or hinges) whose
+        nodes all belong to ONE link.  An element joining link nodes of two different
+        links (a panel triangle edge between the two links embedded in one panel) is
+        part of the sheet: "all nodes are link nodes" would misfile it."""
+        owner = self.node_link[np.asarray(elements)]
+        return (owner[:, :1] >= 0).ravel() & (owner == owner[:, :1]).all(axis=1)
+
+    @property
+    def link_bars(self) -> NDArray[np.bool_]:
+        """(n_bars,) True for the bars of the links (all nodes in one link; the hinge edges
+        o-p and q-r are shared with the panel triangles and sum both, Eq. BarArea)."""
+        return self.in_one_link(self.model.bars)
+
+    @property
     def sheet_bending(self) -> NDArray[np.bool_]:
         """(n_hinges,) True for the bending hinges inside sheet panels (not in links)."""
-        in_link = (self.model.hinges >= self.n_lattice_nodes).all(axis=1)
-        return (self.model.hinge_kind == HINGE_BEND) & ~in_link
+        return (self.model.hinge_kind == HINGE_BEND) & ~self.in_one_link(self.model.hinges)
 
     @property
     def n_lattice_nodes(self) -> int:

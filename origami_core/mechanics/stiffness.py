@@ -206,7 +206,7 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
     dL, dphi = model.element_rates(model.X0, U[:, axis].reshape(-1, 3))
     e_bar = 0.5 * model.k_bar * dL**2
     e_hinge = 0.5 * model.k_hinge * dphi**2
-    in_link_bar = (model.bars >= mesh.n_lattice_nodes).all(axis=1)
+    in_link_bar = mesh.link_bars  # all nodes in ONE link (not merely link nodes)
     hl = model.hinges >= mesh.n_lattice_nodes
     kind = model.hinge_kind
     sheet_bend = mesh.sheet_bending
