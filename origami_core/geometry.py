@@ -109,6 +109,7 @@ class MiuraCell:
         a, b, g = self.a, self.b, self.gamma
         ct, st = np.cos(th), np.sin(th)
         root = np.sqrt(1.0 + (np.tan(g) * ct) ** 2)
+        # Eq. Constants: H, S, L, V, xi, psi
         return MiuraGeometry(
             theta=th,
             H=a * np.sin(g) * st,

@@ -241,6 +241,7 @@ def ridge_crossings(cell: MiuraCell, link: Link, m: ArrayLike) -> tuple[Array, N
     num = m * np.abs(_cos_eta(eta))
     rad = (r * np.sin(g - eta)) ** 2 - (m * np.cos(g)) ** 2
     exists = (num > 0.0) & (rad > 0.0)
+    # Eq. Condition_Contact's ridges |dy| = m L (n = ceil(dy / L) changes parity there)
     theta = np.where(exists, np.arctan2(num, np.sqrt(np.maximum(rad, 0.0))), np.pi / 2)
     return theta, exists
 

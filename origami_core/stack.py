@@ -187,6 +187,7 @@ class StackState:
         b_end = cell.lattice(self.theta, np.stack([ij[:, 0] + (~odd), ij[:, 1]], axis=1))
         ea = (a_end - corner) / cell.a
         eb = (b_end - corner) / cell.b
+        # Eq. Geometry_1: every hinge o-p (and r-q) parallel, at eta from the a-edge
         hinge = hinge_direction(cell.gamma, st.link.eta, ea, eb)
         mid = corner + uv[:, :1] * cell.a * ea + uv[:, 1:] * cell.b * eb
         gaps = np.array([s.gap for s in sites])
@@ -412,6 +413,7 @@ class Stack:
                     f"betas[{k}] = {np.rad2deg(b[k]):g} deg is not on the rigid path "
                     f"(beta = {np.rad2deg(rigid):g} deg at theta = {np.rad2deg(th):g} deg); "
                     "sway states exist only at theta = 0 for eta in {0, 90, 180} deg")
+        # Eq. Geometry_3: each layer is the one below translated by Eq. Delta_xyz's offset
         offsets = (top_offset(self.cell, self.link, th, b) if self.n_gaps
                    else np.zeros((0, 3)))
         if abs(self.link.eta - np.pi / 2) < SNAP and self.n_gaps:

@@ -177,6 +177,7 @@ def paper_states(states: list[ShieldState], setup: ThermalSetup, *, emissivity: 
     else:
         n = np.asarray(links)[None, :]
     first = states[0]
+    # Eq. Thermal_R with N = the open layers of each state (collapsed gaps merge)
     return paper_resistance(
         N_open[:, None], n, T_hot=setup.T_hot, T_cold=setup.T_cold, area=first.area,
         link_length=first.link_length, link_width=first.link_width,

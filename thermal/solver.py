@@ -132,6 +132,25 @@ def _is_model(x: Any, attr: str) -> bool:
     return hasattr(x, attr) and callable(x)
 
 
+def _check_conductivity(value: ArrayLike) -> Array:
+    """Per-gap conductivities [W/m/K] as a float array, each in [0, inf)."""
+    k = np.asarray(value, dtype=float)
+    check_range("conductivity", k, 0.0, np.inf, hi_open=True, unit="W/m/K")
+    return k
+
+
+def _model_or_values(name: str, value: Any, attr: str, constant: type, G: int,
+                     check: Any) -> tuple[Any, Array]:
+    """A material property given as a model of :mod:`thermal.materials` (one with ``attr``)
+    or as per-gap values: ``(model, values)`` with ``model`` None for constants (a
+    constant model becomes its value) and ``values`` the per-gap array (ones for a model)."""
+    if _is_model(value, attr):
+        if isinstance(value, constant):
+            return None, np.full(1, value.value)
+        return value, np.ones(1)
+    return None, check(_per_gap(name, value, G))
+
+
 class _Gaps:
     """Arrays of one batch: (B,) per configuration, (B, L) per layer, (B, L - 1) per gap."""
 
@@ -177,6 +196,9 @@ def _evaluate(T: Array, g: _Gaps, eps_model, k_model, sigma: float, want_jac: bo
     ea, eb, dea, deb, Ka, Kb, ka, kb = _props(T, g, eps_model, k_model)
     T3 = T**3
     x = sigma * (T3 * T - g.T_env4[:, None])
+    # Eq. Thermal_R per gap: grey-body radiation sigma (Ta^4 - Tb^4) / (1/ea + 1/eb - 1)
+    # (with view factor F and eps(T)) plus link conduction n k w t / d (Ka - Kb: the
+    # conductivity integral for k(T)); collapsed gaps add contact conductance h
     ex = grey_gap(x[:, :-1], x[:, 1:], ea, eb, g.F)
     act = g.active
     qa, qb = ex.qa * act, ex.qb * act
@@ -430,22 +452,10 @@ def solve_layers(
     Fv = _per_gap("view_factor", np.asarray(view_factor, dtype=float), G)
     check_range("view_factor", Fv, 0.0, 1.0, lo_open=True)
 
-    eps_model = k_model = None
-    if _is_model(emissivity, "slope"):
-        eps_model = emissivity
-        eps_arr = np.ones(1)
-        if isinstance(emissivity, ConstantEmissivity):
-            eps_model, eps_arr = None, np.full(1, emissivity.value)
-    else:
-        eps_arr = check_emissivity("emissivity", _per_gap("emissivity", emissivity, G))
-    if _is_model(conductivity, "integral"):
-        k_model = conductivity
-        k_arr = np.ones(1)
-        if isinstance(conductivity, ConstantConductivity):
-            k_model, k_arr = None, np.full(1, conductivity.value)
-    else:
-        k_arr = np.asarray(_per_gap("conductivity", conductivity, G), dtype=float)
-        check_range("conductivity", k_arr, 0.0, np.inf, hi_open=True, unit="W/m/K")
+    eps_model, eps_arr = _model_or_values("emissivity", emissivity, "slope", ConstantEmissivity,
+                                          G, lambda v: check_emissivity("emissivity", v))
+    k_model, k_arr = _model_or_values("conductivity", conductivity, "integral",
+                                      ConstantConductivity, G, _check_conductivity)
 
     gap_arrays = [d, nl, con, hc, Fv, eps_arr, k_arr]
     S = np.broadcast_shapes(N.shape, th.shape, tc.shape, area.shape, w.shape, t.shape,
