@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from origami_core import Link, MiuraCell
-from origami_core.geometry import panel_frame
+from origami_core.geometry import hinge_direction, panel_frame, triangle_wave
 
-from .strategies import gammas, lengths, thetas
+from .strategies import etas, gammas, lengths, thetas
 
 
 def _panel_edges(v):
@@ -74,3 +75,47 @@ def test_bad_theta_and_link():
         Link(1.0, 0.0)
     with pytest.raises(ValueError, match="theta = nan"):
         cell.geometry(np.nan)
+
+
+@settings(max_examples=100, deadline=None)
+@given(a=lengths, b=lengths, gamma=gammas, theta=thetas)
+def test_lattice_is_the_vertex_grid_and_broadcasts(a, b, gamma, theta):
+    """MiuraCell.lattice at any (i, j) list equals the vertex grid; theta arrays broadcast."""
+    cell = MiuraCell(a, b, gamma)
+    grid = cell.vertices(theta, 3, 5)
+    ij = np.array([[0, 0], [3, 5], [1, 2], [2, 1], [3, 0]])
+    np.testing.assert_array_equal(cell.lattice(theta, ij), grid[ij[:, 0], ij[:, 1]])
+    th = np.array([0.0, theta])
+    both = cell.lattice(th, ij)
+    assert both.shape == (2, 5, 3)
+    np.testing.assert_array_equal(both[1], cell.lattice(theta, ij))
+
+
+@settings(max_examples=100, deadline=None)
+@given(gamma=gammas, eta=etas, theta=thetas)
+def test_hinge_direction_is_a_unit_vector_at_eta_from_the_a_edge(gamma, eta, theta):
+    """The hinge lies in the panel, has unit length and makes the angle eta with the a-edge
+    (and gamma - eta with the b-edge)."""
+    x1, _, n = panel_frame(MiuraCell(1.0, 1.0, gamma), eta, theta)
+    g = MiuraCell(1.0, 1.0, gamma).geometry(theta)
+    ea = np.array([0.0, float(g.L), float(g.H)])
+    eb = np.array([-float(g.S), float(g.V), 0.0])
+    np.testing.assert_allclose(x1, hinge_direction(gamma, eta, ea, eb), atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(x1), 1.0, rtol=1e-12)
+    np.testing.assert_allclose(x1 @ ea, np.cos(eta), atol=1e-12)
+    np.testing.assert_allclose(x1 @ eb, np.cos(gamma - eta), atol=1e-12)
+    assert abs(x1 @ n) < 1e-12
+
+
+@settings(max_examples=100, deadline=None)
+@given(u=st.floats(-50.0, 50.0))
+def test_triangle_wave_is_the_miura_profile(u):
+    """tri: even-symmetric, period 2, 0 at even and 1 at odd integers, slope +-1."""
+    t = float(triangle_wave(u))
+    assert 0.0 <= t <= 1.0
+    assert abs(t - float(triangle_wave(-u))) < 1e-12
+    assert abs(t - float(triangle_wave(u + 2.0))) < 1e-12
+    k = np.floor(u)
+    lo, hi = float(triangle_wave(k)), float(triangle_wave(k + 1))
+    assert abs(t - (lo + (hi - lo) * (u - k))) < 1e-12
+    assert {lo, hi} == {0.0, 1.0}

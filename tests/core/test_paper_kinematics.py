@@ -128,7 +128,10 @@ def test_design_space_fractions():
     whole space.  The computed total is larger (~0.50) because for small gamma the
     shallow Miura (H = a sin(gamma) sin(theta)) also lets many eta > 90 deg designs
     fold flat.  The paper's 1/3 is close to the eta < 90 deg part only; its 3/4 at
-    d = 2a is not reached (~0.67; PAPER_NOTES's independent model found 0.56).
+    d = 2a is not reached (~0.67 over gamma in (0, 90), as PAPER_NOTES's independent
+    model finds, 0.666; its 0.56 is the gamma in [40, 80] subrange).  The locking test
+    is exact at the ridge crossings, where d = 2a has penetration windows narrower than
+    the sampling (tests/core/test_contact.py).
     """
     gam = np.linspace(deg(1), deg(89), 45)
     eta = np.linspace(0, np.pi, 181)

@@ -5,7 +5,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from origami_core import Link, LinkSite, MiuraCell, Sheet, Stack, classify
+from origami_core import (
+    Link,
+    LinkSite,
+    MiuraCell,
+    Sheet,
+    Stack,
+    classify,
+    packing_ratio,
+    top_offset,
+)
 from origami_core.packing import block_volume
 
 deg = np.deg2rad
@@ -128,3 +137,52 @@ def test_cross_section_of_plates_with_holes():
     g = cell.geometry(deg(40))
     dz = np.diff(cs.polylines[0][:, 1])
     np.testing.assert_allclose(np.abs(dz), float(g.H), rtol=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(gamma=st.floats(deg(10), deg(80)), eta=st.floats(deg(1), deg(179)),
+       frac=st.floats(0.0, 1.0), beta=st.floats(0.0, np.pi))
+def test_layer_area_is_kept_by_folding_and_off_path_states(gamma, eta, frac, beta):
+    """Rigid folding keeps each layer's area (n_panels a b sin gamma) and outline length;
+    an off-path state (on_path=False) places the layers by top_offset at that beta."""
+    cell = MiuraCell(0.04, 0.05, gamma)
+    link = Link(eta, 0.03, w=0.002)
+    stack = Stack(cell, link, [Sheet.rect(4, 4), Sheet.triangle(4, 4)],
+                  [LinkSite(0, 0, 0, 0.5, 0.5)])
+    theta = frac * classify(cell, link).locking_angle
+    s = stack.state(theta)
+    flat = stack.state(0.0)
+    for k, sheet in enumerate(stack.sheets):
+        area = sheet.mask.sum() * 0.04 * 0.05 * np.sin(gamma)
+        np.testing.assert_allclose(s.layer_area(k), area, rtol=1e-12)
+        np.testing.assert_allclose(s.layer_perimeter(k), flat.layer_perimeter(k), rtol=1e-12)
+        seg = s.layer_outline(k)
+        assert seg.shape[1:] == (2, 3)
+    # a 4 x 4 rectangle's outline: 8 a-edges and 8 b-edges
+    assert s.layer_outline(0).shape[0] == 16
+    np.testing.assert_allclose(s.layer_perimeter(0), 8 * 0.04 + 8 * 0.05, rtol=1e-12)
+    off = stack.state(theta, beta, check_contact=False, on_path=False)
+    np.testing.assert_allclose(off.offsets[0], top_offset(cell, link, theta, beta), atol=1e-17)
+    np.testing.assert_allclose(off.betas, [beta])
+    if theta > 1e-3 and abs(beta - float(s.betas[0])) > 1e-6:
+        with pytest.raises(ValueError, match="not on the rigid path"):
+            stack.state(theta, beta)
+
+
+def test_links_per_gap_and_packing_ratio_of_a_stack():
+    cell = MiuraCell(0.04, 0.04, deg(60))
+    link = Link(deg(60), 0.08)
+    st_ = Stack.uniform(cell, link, 3, 8, 6, every=2)
+    assert st_.links_per_gap.tolist() == [12, 12]
+    assert Stack(cell, link, [Sheet.rect(2, 2)]).links_per_gap.tolist() == []
+    # packing_ratio(stack) is the cuboid ratio of its two states; the uniform block's
+    # closed form gives the same
+    r = packing_ratio(st_)
+    np.testing.assert_allclose(r, st_.state(0.0).volume / st_.state(deg(85)).volume, rtol=0)
+    np.testing.assert_allclose(r, packing_ratio(cell, link, m=4, n=3, n_layers=3), rtol=1e-12)
+    locking = Stack.uniform(cell, Link(deg(160), 0.08), 2, 8, 6)
+    with pytest.raises(ValueError, match="self-locks"):
+        packing_ratio(locking)
+    lock = classify(cell, Link(deg(160), 0.08)).locking_angle
+    np.testing.assert_allclose(packing_ratio(locking, allow_locking=True),
+                               locking.state(0.0).volume / locking.state(lock).volume)
