@@ -12,7 +12,8 @@ Both sides are timed in this one run, on this machine, on the same N4B5 Miura sh
   defect fixed in a patched copy (the shipped file applies ``bsxfun`` to sparse
   matrices, which Octave turns dense; the copy uses sparse products instead).
 
-The MERLIN2 checkout is read from the environment variable ``MERLIN2_DIR`` and copied
+The MERLIN2 checkout is read from the environment variable ``MERLIN2_DIR`` (``MERLIN2_LABEL``,
+optional, says which repository and commit it is) and copied
 into a temporary folder; nothing of it is written into this repository.  Without
 ``MERLIN2_DIR`` or ``octave`` the script says "skipped", and the results file keeps the
 external measurement quoted below, marked as such.
@@ -45,12 +46,12 @@ PATCHES = (
     (r"sum\(bsxfun\(@times,Du,Fx\./truss\.L\),1\)", "(Du'*(Fx./truss.L))'"),
     (r"G'\*bsxfun\(@times,G,\(Fx\./truss\.L\)\)",
      "G'*(spdiags(Fx./truss.L,0,numel(Et),numel(Et))*G)"),
-    (r"sum\(bsxfun\(@times,Jhe,Rspr\),2\)", "(Jhe*Rspr)"),
+    (r"sum\(bsxfun\(@times,Jhe,Rspr\),2\)", "(Jhe*Rspr(:))"),
 )
 
 _DRIVER = """
 addpath('{src}');
-[Node, Panel] = ConfigMiura({n}, {n}, 5, 0.04, 0.04, 60);
+[Node, Panel, Bdry] = ConfigMiura({n}, {n}, 5, 0.04, 0.04, 60);
 opt = struct('ModelType', 'N4B5', 'MaterCalib', 'manual', 'Abar', 1e-5, 'Kb', 1, 'Kf', 0.1);
 Supp = [1, 1, 1, 1; 2, 1, 0, 1; size(Node, 1), 0, 0, 1];
 [truss, angles, opt] = PrepareData(Node, Panel, Supp, [], opt);
@@ -63,7 +64,8 @@ for r = 1:{reps} + 1
   tic; du = K(free, free) \\ F(free); ts = toc;
   if r > 1, best_k = min(best_k, tk); best_s = min(best_s, ts); end
 end
-printf('RESULT %d %d %.6g %.6g %d\\n', {n}, nd, best_k, best_s, issparse(K));
+printf('RESULT %d %d %.6g %.6g %d %.15g %.15g\\n', {n}, nd, best_k, best_s, issparse(K), ...
+       full(sum(abs(K(:)))), norm(IF));
 """
 
 
@@ -75,9 +77,10 @@ def _octave(src: Path, n: int, reps: int, work: Path) -> dict[str, float]:
     line = next((x for x in out.stdout.splitlines() if x.startswith("RESULT")), None)
     if line is None:
         raise RuntimeError(f"octave driver failed (n = {n}): {out.stderr.strip()[-800:]}")
-    _, _, nd, tk, ts, sparse = line.split()
+    _, _, nd, tk, ts, sparse, ksum, fnorm = line.split()
     return dict(n_dof=int(nd), assembly_s=float(tk), solve_s=float(ts),
-                per_iteration_s=float(tk) + float(ts), sparse=bool(int(sparse)))
+                per_iteration_s=float(tk) + float(ts), sparse=bool(int(sparse)),
+                K_abs_sum=float(ksum), IF_norm=float(fnorm))
 
 
 def _patched_copy(src: Path, dst: Path) -> int:
@@ -125,7 +128,10 @@ def main() -> None:
         return
     version = subprocess.run(["octave", "--version"], capture_output=True, text=True
                              ).stdout.splitlines()[0]
-    print(f"MERLIN2 checkout: {merlin}; {version}")
+    label = os.environ.get("MERLIN2_LABEL", "")
+    print(f"MERLIN2 checkout: {merlin}{f' ({label})' if label else ''}; {version}")
+    print("ours: MGDCM path wall / Newton iterations (assembly, factorisation, solves and the "
+          "path's overhead); MERLIN2: one GlobalK_fast_ver tangent + one sparse solve")
     print("| cells | our DOF | ours per Newton iteration | MERLIN2 DOF | MERLIN2 as shipped "
           "(assembly + solve) | ratio | MERLIN2 fixed | ratio |")
     print("|---|---|---|---|---|---|---|---|")
@@ -141,6 +147,10 @@ def main() -> None:
             ours = _ours(n, args.reps)
             ms = _octave(shipped, n, args.reps, work)
             mf = _octave(work / "fixed", n, args.reps, work)
+            same = abs(mf["K_abs_sum"] - ms["K_abs_sum"]) <= 1e-10 * ms["K_abs_sum"]
+            if not same:
+                raise RuntimeError(f"the patched MERLIN2 tangent differs from the shipped one "
+                                   f"({mf['K_abs_sum']} vs {ms['K_abs_sum']})")
             print(f"| {n} x {n} | {ours['n_dof']} | {1e3 * ours['per_iteration_s']:.2f} ms | "
                   f"{ms['n_dof']} | {1e3 * ms['per_iteration_s']:.1f} ms "
                   f"({1e3 * ms['assembly_s']:.1f} + {1e3 * ms['solve_s']:.1f}) | "
