@@ -23,7 +23,13 @@ from numpy.typing import ArrayLike, NDArray
 from ..validation import check_range
 
 __all__ = ["Material", "PAPERBOARD", "MYLAR", "fold_stiffness", "bend_stiffness",
-           "triangle_bar_stiffness", "L_STAR_OVER_T"]
+           "triangle_bar_stiffness", "L_STAR_OVER_T", "BAR_AREAS"]
+
+# Readings of the bars' axial stiffness (docs/mechanics.md, "Readings"):
+#   "paper":  Eq. BarArea as printed (in-plane stiffness ~0.16 E t on an equilateral mesh);
+#   "merlin": calibrated to the continuum membrane, as MERLIN2 / SWOMPS bar areas are
+#             (in-plane stiffness ~ E t; Filipov, Liu, Tachi, Schenk & Paulino 2017).
+BAR_AREAS = ("paper", "merlin")
 
 Array = NDArray[np.float64]
 
@@ -72,24 +78,64 @@ def bend_stiffness(L_B: ArrayLike, mat: Material) -> Array:
     return (np.asarray(L_B, dtype=float) / mat.t) ** (1.0 / 3.0) * mat.D
 
 
-def triangle_bar_stiffness(p: Array, E: ArrayLike, nu: ArrayLike, t: ArrayLike) -> Array:
+def _membrane_bar_stiffness(edges: Array, Ls: Array, area: Array, E: Array, nu: Array,
+                            t: Array) -> Array:
+    """(n_tri, 3) bar stiffness [N/m] matched to the constant-strain (CST) membrane.
+
+    In a triangle the three edge strains eps_k = n_k^T eps n_k determine the uniform
+    in-plane strain (eps_xx, eps_yy, gamma_xy) = T^-1 eps_edge, so the membrane energy
+    (A t / 2) eps^T D eps, D the plane-stress matrix of E, nu, is the quadratic form
+    Q = A t T^-T D T^-1 of the edge strains.  A bar carries (k_k L_k^2 / 2) eps_k^2 and no
+    coupling, so k_k = Q_kk / L_k^2: the diagonal of Q.  Q is diagonal (the bars are exact
+    for every uniform strain) on an equilateral triangle at nu = 1/3, the triangular-lattice
+    limit; elsewhere the bars miss the coupling terms.  This is our own triangle rule with
+    the aim of the MERLIN2 / SWOMPS bar areas, an in-plane stiffness close to the continuum
+    E t (Filipov, Liu, Tachi, Schenk & Paulino, IJSS 124 (2017) 26; Liu & Paulino, Proc. R.
+    Soc. A 473 (2017) 20170348): those are given for N4B5 / N5B8 quadrilateral panels, not
+    for the Delaunay patches of our link-carrying panels.
+    """
+    # a frame in each triangle's plane: e1 along edge 0, e2 in-plane normal to it
+    e1 = edges[:, 0] / Ls[:, :1]
+    nrm = np.cross(edges[:, 0], -edges[:, 2])
+    e2 = np.cross(nrm / np.linalg.norm(nrm, axis=1, keepdims=True), e1)
+    c = np.einsum("nki,ni->nk", edges, e1) / Ls  # (n, 3) direction cosines of the edges
+    s = np.einsum("nki,ni->nk", edges, e2) / Ls
+    T = np.stack([c**2, s**2, c * s], axis=-1)  # (n, 3 edges, 3): eps_edge = T eps
+    D = np.zeros((E.size, 3, 3))
+    f = E / (1.0 - nu**2)
+    D[:, 0, 0] = D[:, 1, 1] = f
+    D[:, 0, 1] = D[:, 1, 0] = f * nu
+    D[:, 2, 2] = f * (1.0 - nu) / 2.0
+    Ti = np.linalg.inv(T)
+    Q = (area * t)[:, None, None] * np.einsum("nji,njk,nkl->nil", Ti, D, Ti)
+    return np.einsum("nkk->nk", Q) / Ls**2
+
+
+def triangle_bar_stiffness(p: Array, E: ArrayLike, nu: ArrayLike, t: ArrayLike,
+                           bar_area: str = "paper") -> Array:
     """Axial stiffness E A / L_S [N/m] that each triangle gives its three edges.
 
     Parameters
     ----------
     p : (n_tri, 3, 3) corner coordinates [m]; edge ``e`` joins corners e and (e+1) % 3.
     E, nu, t : per-triangle (or scalar) material constants.
+    bar_area : ``"paper"`` (Eq. BarArea as printed) or ``"merlin"`` (the bars matched to
+        the triangle's continuum membrane stiffness, :func:`_membrane_bar_stiffness`).
 
     Returns
     -------
-    (n_tri, 3) stiffness of edges (0-1, 1-2, 2-0) from Eq. BarArea.
+    (n_tri, 3) stiffness of edges (0-1, 1-2, 2-0).
     """
+    if bar_area not in BAR_AREAS:
+        raise ValueError(f"bar_area = {bar_area!r} must be one of {', '.join(BAR_AREAS)}")
     E, nu, t = (np.broadcast_to(np.asarray(v, dtype=float), p.shape[:1]) for v in (E, nu, t))
     edges = np.roll(p, -1, axis=1) - p
     Ls = np.linalg.norm(edges, axis=2)
     area = 0.5 * np.linalg.norm(np.cross(edges[:, 0], -edges[:, 2]), axis=1)
     if np.any(area <= 0.0):
         raise ValueError("triangle_bar_stiffness: a triangle has zero area")
+    if bar_area == "merlin":
+        return _membrane_bar_stiffness(edges, Ls, area, E, nu, t)
     perim = Ls.sum(axis=1)
     h = 2.0 * area[:, None] / Ls  # altitude onto the bar
     # Eq. BarArea: A = 0.36 S t / (C (1 - nu)) (h / L_S)^(1/3), K_S = E A / L_S

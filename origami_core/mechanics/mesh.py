@@ -46,7 +46,13 @@ from .materials import (
 )
 from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, BarHingeModel
 
-__all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "SUPPORTS", "fixed_dofs"]
+__all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "SUPPORTS", "fixed_dofs", "SHEETS",
+           "RIGID_SHEET_FACTOR"]
+
+SHEETS = ("elastic", "rigid")
+# "rigid" sheets: their bars and bending hinges this many times stiffer (K* converges:
+# 1e5 -> 1e6 changes eta* by 0.001 deg and K* by 0.04 %; 1e4 -> 1e5 by 0.3 %)
+RIGID_SHEET_FACTOR = 1e5
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -459,14 +465,15 @@ def _drop_unused_nodes(X0: Array, tri: _Triangulation, link_nodes: IntArray
 
 
 def _bars(X0: Array, triangles: IntArray, is_link: NDArray[np.bool_], sheet: Material,
-          link: Material) -> tuple[IntArray, Array]:
+          link: Material, bar_area: str = "paper") -> tuple[IntArray, Array]:
     """Bars on the unique triangle edges (n_bars, 2) and their axial stiffness [N/m],
-    summed over the triangles sharing a bar, each with its own material."""
+    summed over the triangles sharing a bar, each with its own material; ``bar_area``
+    the reading of the bar areas (:data:`~.materials.BAR_AREAS`)."""
     E = np.where(is_link, link.E, sheet.E)
     nu = np.where(is_link, link.nu, sheet.nu)
     t = np.where(is_link, link.t, sheet.t)
     # Eq. BarArea: K_S = E A / L_S of every triangle edge
-    kt = triangle_bar_stiffness(X0[triangles], E, nu, t)  # (n_tri, 3)
+    kt = triangle_bar_stiffness(X0[triangles], E, nu, t, bar_area)  # (n_tri, 3)
     edges = np.stack([triangles, np.roll(triangles, -1, axis=1)], -1).reshape(-1, 2)
     edges = np.sort(edges, axis=1)
     bars, bar_of = np.unique(edges, axis=0, return_inverse=True)
@@ -614,7 +621,8 @@ def _link_hinges(stack: Stack, X0: Array, link_nodes: IntArray, tri: _Triangulat
 def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
                link: Material = MYLAR, refine: int = 1,
                l_star_over_t: float = L_STAR_OVER_T, check_contact: bool = True,
-               beta: float | None = None) -> StackMesh:
+               beta: float | None = None, bar_area: str = "paper",
+               sheets: str = "elastic") -> StackMesh:
     """Mesh ``stack`` with its reference (stress-free) state at fold angle ``theta`` [rad].
 
     Parameters
@@ -626,8 +634,17 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
     l_star_over_t : L*/t of the folding hinges (paper: 600).
     check_contact : refuse a theta past the self-locking angle (default).
     beta : link angle of the reference state [rad] (default: the rigid path).
+    bar_area : reading of the bars' axial stiffness, ``"paper"`` (Eq. BarArea as printed)
+        or ``"merlin"`` (matched to the continuum membrane; :data:`~.materials.BAR_AREAS`).
+    sheets : ``"elastic"`` (Eqs. FBStiffness, BarArea) or ``"rigid"``: the sheets' bars
+        and bending hinges (their share of the bars shared with a link triangle
+        included) ``RIGID_SHEET_FACTOR`` times stiffer, the creases' K_F unchanged, so
+        that only the creases and the links deform (a limit reading, docs/mechanics.md).
     """
     r = int(check_count("refine", refine, 1))
+    if sheets not in SHEETS:
+        raise ValueError(f"sheets = {sheets!r} must be one of {', '.join(SHEETS)}")
+    sheet_k = sheet.scaled(RIGID_SHEET_FACTOR) if sheets == "rigid" else sheet
     st = stack.state(theta, beta, check_contact=check_contact, on_path=False)
     flat = stack.state(0.0, check_contact=False)
     n_links = len(stack.sites)
@@ -640,10 +657,12 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
     all_tris = np.concatenate([tri.triangles, link_tris])
     is_link_tri = np.concatenate([np.zeros(tri.triangles.shape[0], bool),
                                   np.ones(link_tris.shape[0], bool)])
-    bars, k_bar = _bars(X0, all_tris, is_link_tri, sheet, link)
+    bars, k_bar = _bars(X0, all_tris, is_link_tri, sheet_k, link, bar_area)
     edges = _SheetEdges(tri.triangles)
     sheet_hinges, k_sheet, kind_sheet, crease = _sheet_hinges(X0, tri, edges, stack, sheet,
                                                               l_star_over_t)
+    if sheets == "rigid":  # K_B ~ E: the panels' bending hinges stiffened, creases kept
+        k_sheet = np.where(kind_sheet == HINGE_BEND, RIGID_SHEET_FACTOR * k_sheet, k_sheet)
     lh = _link_hinges(stack, X0, link_nodes, tri, edges, link, l_star_over_t)
     model = BarHingeModel(
         X0=X0, bars=bars, k_bar=k_bar, hinges=np.concatenate([sheet_hinges, lh.hinges]),

@@ -63,6 +63,14 @@ class StiffnessParams(AssemblyParams):
     sens_sheet_bending: tuple[float, ...] = param(
         (10.0, 1000.0), "sheet K_B multipliers of the sensitivity study (the largest also "
         "gets the d, w, t exponents)", lo=0.0, hi=1e6, lo_open=True)
+    bar_area: str = param("paper", "reading of the bar areas: Eq. BarArea as printed, or "
+                          "matched to the continuum membrane (MERLIN2/SWOMPS-like, ~E t)",
+                          choices=("paper", "merlin"))
+    sheets: str = param("elastic", "reading of the sheets: elastic (Eqs. FBStiffness, "
+                        "BarArea) or rigid (only the creases and the links deform)",
+                        choices=("elastic", "rigid"))
+    readings: bool = param(True, "compute the readings table (eta*, K*, exponents of each "
+                           "reading of the bar areas and sheets)")
 
 
 class Stiffness(Pipeline):
@@ -126,6 +134,8 @@ class Stiffness(Pipeline):
             f"{closest_eta[0]}={closest_eta[1]}: {np.rad2deg(closest_eta[2]):.2f} deg",
             "closest_K_star": None if closest_K is None else
             f"{closest_K[0]}={closest_K[1]}: {closest_K[3]:.3g} N/m",
+            "bar_area": p.bar_area, "sheets": p.sheets,
+            "readings": st.readings or None,
             "wall_s_pipeline": st.wall_s,
         }
         figs = {

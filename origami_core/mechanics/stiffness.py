@@ -52,7 +52,7 @@ if TYPE_CHECKING:
 __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS",
            "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup",
            "locked_response", "locked_mesh", "energy_shares", "ENERGY_GROUPS",
-           "stiffness_study", "StiffnessStudy", "EtaStarSearch"]
+           "stiffness_study", "StiffnessStudy", "EtaStarSearch", "READINGS", "readings_table"]
 
 Array = NDArray[np.float64]
 
@@ -168,15 +168,26 @@ def locked_mesh(cell: MiuraCell, link: Link, theta: float, *,
                 u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
                 sheet: Material = PAPERBOARD, link_material: Material | None = None,
                 refine: int = 1, check_contact: bool = False,
-                sheet_bending_factor: float = 1.0) -> StackMesh:
+                sheet_bending_factor: float = 1.0, bar_area: str = "paper",
+                sheets: str = "elastic") -> StackMesh:
     """The meshed basic assembly at fold angle ``theta`` [rad] for the locked studies
     (parameters as :func:`locked_stiffness`)."""
     th = float(check_theta(theta))
     mat = link_material or Material(MYLAR.E, MYLAR.nu, link.t)
     stack = Stack.basic_assembly(cell, link, u=tuple(u), v=v)
     return mesh_stack(stack, th, sheet=sheet, link=mat, refine=refine,
-                      check_contact=check_contact
+                      check_contact=check_contact, bar_area=bar_area, sheets=sheets
                       ).with_sheet_bending_factor(sheet_bending_factor)
+
+
+# The readings of Eqs. FBStiffness / BarArea compared in the readings table (docs/mechanics.md,
+# "Readings"): name -> (bar_area, sheets) of :func:`~.mesh.mesh_stack`.
+READINGS = {
+    "paper": ("paper", "elastic"),  # the equations as printed
+    "merlin": ("merlin", "elastic"),  # bars matched to the continuum membrane (~E t)
+    "rigid_sheets": ("paper", "rigid"),  # only the creases and the links deform
+    "merlin_rigid_sheets": ("merlin", "rigid"),
+}
 
 
 ENERGY_GROUPS = ("link_bars", "sheet_bars", "link_bending", "link_hinges",
@@ -188,7 +199,8 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
                   lock_factor: float = DEFAULTS["lock_factor"],
                   u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
                   sheet: Material = PAPERBOARD, link_material: Material | None = None,
-                  sheet_bending_factor: float = 1.0) -> dict[str, float]:
+                  sheet_bending_factor: float = 1.0, bar_area: str = "paper",
+                  sheets: str = "elastic") -> dict[str, float]:
     """Where the strain energy of the locked stack goes under an in-plane or axial load.
 
     Shares (summing to 1) of the linear strain energy, load along ``axis`` (0, 1, 2 =
@@ -201,7 +213,8 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
     if axis not in (0, 1, 2):
         raise ValueError(f"axis = {axis} must be 0, 1 or 2")
     mesh = locked_mesh(cell, link, theta, u=u, v=v, sheet=sheet, link_material=link_material,
-                       sheet_bending_factor=sheet_bending_factor)
+                       sheet_bending_factor=sheet_bending_factor, bar_area=bar_area,
+                       sheets=sheets)
     _, U, model = locked_response(mesh, supports, locks, lock_factor)
     dL, dphi = model.element_rates(model.X0, U[:, axis].reshape(-1, 3))
     e_bar = 0.5 * model.k_bar * dL**2
@@ -232,7 +245,8 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
                      u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
                      sheet: Material = PAPERBOARD, link_material: Material | None = None,
                      refine: int = 1, check_contact: bool = False,
-                     sheet_bending_factor: float = 1.0) -> LockedStiffness:
+                     sheet_bending_factor: float = 1.0, bar_area: str = "paper",
+                     sheets: str = "elastic") -> LockedStiffness:
     """Locked-state linear stiffness K_x, K_y, K_z [N/m] of the basic assembly.
 
     Parameters
@@ -248,6 +262,8 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
         the model has no contact).
     sheet_bending_factor : multiplier of the sheets' K_B (1: Eq. FBStiffness; a
         sensitivity check, docs/mechanics.md).
+    bar_area, sheets : readings of the bar areas ("paper", "merlin") and of the sheets
+        ("elastic", "rigid"), see :func:`~.mesh.mesh_stack`.
 
     >>> import numpy as np
     >>> cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
@@ -257,7 +273,8 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
     """
     mesh = locked_mesh(cell, link, theta, u=u, v=v, sheet=sheet, link_material=link_material,
                        refine=refine, check_contact=check_contact,
-                       sheet_bending_factor=sheet_bending_factor)
+                       sheet_bending_factor=sheet_bending_factor, bar_area=bar_area,
+                       sheets=sheets)
     C = locked_compliance(mesh, supports, locks, lock_factor)
     return LockedStiffness(K_x=float(1 / C[0, 0]), K_y=float(1 / C[1, 1]),
                            K_z=float(1 / C[2, 2]), compliance=C, counts=mesh.counts)
@@ -324,7 +341,8 @@ class EtaStarSearch:
         self.cell = MiuraCell(p.a, p.b, p.gamma)
         self.base = dict(supports=p.supports, locks=p.locks, lock_factor=p.lock_factor,
                          sheet_bending_factor=p.sheet_bending_factor,
-                         u=(p.u1, p.u2), v=p.v, sheet=Material(p.E1, p.nu, p.t1))
+                         u=(p.u1, p.u2), v=p.v, sheet=Material(p.E1, p.nu, p.t1),
+                         bar_area=p.bar_area, sheets=p.sheets)
         self.grid = np.arange(step, np.pi / 2 + 1e-12, step)
 
     def link_material(self, t: float) -> Material:
@@ -361,13 +379,41 @@ class EtaStarSearch:
             return np.nan, np.nan
         return ip.eta, ip.K
 
+    def star_near(self, guess: float, coarse: bool = False, **over) -> tuple[float, float]:
+        """(eta* [rad], K* [N/m]) as :meth:`star`, but the grid is walked outwards from
+        ``guess`` [rad] and stops at the first K_x = K_y sign change between neighbouring
+        grid points: the same grid and interpolation, so the same crossing wherever it is
+        the one nearest ``guess`` (a few solves instead of the whole grid).  The whole
+        grid (:meth:`star`) where none is found."""
+        grid = self.grid[1::2] if coarse else self.grid
+        order = np.argsort(np.abs(grid - guess), kind="stable")
+        g: dict[int, float] = {}
+        Kx: dict[int, float] = {}
+        for i in order:
+            try:
+                C = self.sweep([grid[i]], **over)[0]
+            except ValueError:  # does not mesh at this eta: search the whole grid
+                return self.star(coarse=coarse, **over)
+            Kx[i], g[i] = 1 / C[0, 0], float(np.log(C[1, 1] / C[0, 0]))  # log K_x / K_y
+            for j in (i - 1, i + 1):
+                lo, hi = min(i, j), max(i, j)
+                if j in g and np.sign(g[lo]) * np.sign(g[hi]) <= 0 and g[lo] != g[hi]:
+                    ip = isotropic_point(grid[[lo, hi]], np.array([Kx[lo], Kx[hi]]),
+                                         np.array([Kx[lo], Kx[hi]]) / np.exp(
+                                             [g[lo], g[hi]]), window=(0.0, np.pi))
+                    return ip.eta, ip.K
+        return self.star(coarse=coarse, **over)
+
     def exponent(self, name: str, factors: Array, rows: list[tuple[str, str, float, float]],
-                 tag: str = "", **over) -> float:
+                 tag: str = "", near: float | None = None, **over) -> float:
         """Log-log slope of K* against the link's ``name`` ("d", "w" or "t") scaled by
-        ``factors``; each K* is appended to ``rows`` as ("scale_<name><tag>", value, NaN, K*)."""
+        ``factors``; each K* is appended to ``rows`` as ("scale_<name><tag>", value, NaN, K*).
+        ``near`` [rad]: search each K* from there (:meth:`star_near`) instead of the grid."""
         p = self.params
         vals = {"d": p.d, "w": p.w, "t": p.t}[name] * factors
-        ks = np.array([self.star(**{name: float(v)}, coarse=True, **over)[1] for v in vals])
+        ks = np.array([(self.star(**{name: float(v)}, coarse=True, **over) if near is None
+                        else self.star_near(near, **{name: float(v)}, coarse=True, **over))[1]
+                       for v in vals])
         ok = np.isfinite(ks)
         for v, kk in zip(vals, ks, strict=True):
             rows.append((f"scale_{name}{tag}", f"{v:g}", np.nan, kk))
@@ -387,7 +433,7 @@ class StiffnessStudy:
     ``sensitivity``: rows (parameter, value, eta* [rad], K* [N/m]); ``exponents`` and
     ``exponents_stiff`` (the sheets' K_B times ``stiff_factor``): K* ~ d, w, t;
     ``K_star_over_K_xy_max_theta`` {theta [deg]: K* / max K_xy over all eta};
-    ``wall_s`` [s].
+    ``wall_s`` [s]; ``readings``: :func:`readings_table`.
     """
 
     dataset: xr.Dataset
@@ -409,6 +455,7 @@ class StiffnessStudy:
     stiff_factor: float | None
     K_star_over_K_xy_max_theta: dict[float, float]
     wall_s: float
+    readings: dict[str, dict[str, float | str]] = field(default_factory=dict)
 
 
 def _sensitivity(search: EtaStarSearch, quick: bool
@@ -442,6 +489,38 @@ def _sensitivity(search: EtaStarSearch, quick: bool
                                             sheet_bending_factor=stiff)
                       for name in ("d", "w", "t")}
     return rows, exps, exps_stiff, stiff if exps_stiff else None
+
+
+def readings_table(search: EtaStarSearch, eta_star: float, K_star: float,
+                   exponents: dict[str, float], quick: bool = False
+                   ) -> dict[str, dict[str, float | str]]:
+    """eta* [deg], K* [N/m] and the K* exponents of d, w, t under each reading of
+    :data:`READINGS` (bar areas x sheets), the other choices those of ``search``.
+
+    The row of the params' own reading is the study's ``eta_star`` [rad], ``K_star`` and
+    ``exponents`` (so it equals the summary's headline); the others are searched on the
+    same grid (eta*: the whole grid; the exponents on the coarse grid as the study's,
+    each K* from the reading's eta*, :meth:`EtaStarSearch.star_near`).  ``quick``: eta*
+    walked from the study's (:meth:`EtaStarSearch.star_near`), no exponents (NaN) but the
+    params' own reading's.
+    """
+    p = search.params
+    facs = np.array(p.scale_factors)
+
+    table: dict[str, dict[str, float | str]] = {}
+    for name, (bar_area, sheets) in READINGS.items():
+        if (bar_area, sheets) == (p.bar_area, p.sheets):
+            e, k, ex = eta_star, K_star, exponents
+        else:
+            over = dict(bar_area=bar_area, sheets=sheets)
+            e, k = search.star_near(eta_star, **over) if quick else search.star(**over)
+            near = e if np.isfinite(e) else eta_star
+            ex = ({} if quick else  # quick: eta* and K* only (the exponents cost 12 K*)
+                  {n: search.exponent(n, facs, [], near=near, **over) for n in ("d", "w", "t")})
+        table[name] = {"bar_area": bar_area, "sheets": sheets,
+                       "eta_star_deg": float(np.rad2deg(e)), "K_star_N_per_m": float(k),
+                       **{f"exponent_{n}": float(ex.get(n, np.nan)) for n in ("d", "w", "t")}}
+    return table
 
 
 def stiffness_study(p: StiffnessParams, quick: bool = False) -> StiffnessStudy:
@@ -478,6 +557,8 @@ def stiffness_study(p: StiffnessParams, quick: bool = False) -> StiffnessStudy:
     K_g = np.array([s[1] for s in gs])
     rows, exps, exps_stiff, stiff = (_sensitivity(search, quick) if p.sensitivity
                                      else ([], {}, {}, None))
+    readings = (readings_table(search, eta_star, K_star, exps, quick)
+                if p.readings and p.sensitivity else {})
     # a self-locking design cannot deploy past its locking angle: at a larger theta
     # the rigid state interpenetrates (no contact model), so such points are flagged
     lock = locking_angle_grid(cell, eta, p.d)
@@ -533,4 +614,4 @@ def stiffness_study(p: StiffnessParams, quick: bool = False) -> StiffnessStudy:
         K_xy_all=Kxy_all, reachable=reach, coupling=float(coupling), energy_shares=shares,
         gammas=gammas, eta_star_gamma=eta_g, K_star_gamma=K_g, sensitivity=rows,
         exponents=exps, exponents_stiff=exps_stiff, stiff_factor=stiff,
-        K_star_over_K_xy_max_theta=ratio_theta, wall_s=wall)
+        K_star_over_K_xy_max_theta=ratio_theta, wall_s=wall, readings=readings)
