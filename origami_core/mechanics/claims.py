@@ -42,6 +42,16 @@ _EXP_REASON = ("fitted over {name} x 0.5..1.5 we get {{exponent_{name}:.2f}}: th
                "(K_B x {{sheet_bending_factor_of_stiff_panels}}, full runs only) "
                "{{exponents_stiff_sheet_panels/{name}:.2f}}")
 
+_READINGS = (("bar_area = 'merlin' (bars matched to the membrane)", "merlin"),
+             ("sheets = 'rigid' (only creases and links deform)", "rigid_sheets"),
+             ("bar_area = 'merlin', sheets = 'rigid'", "merlin_rigid_sheets"))
+
+
+def _others(key: str) -> tuple[tuple[str, str], ...]:
+    """The value under the stiffness case's other readings (summary 'readings' table)."""
+    return tuple((label, f"readings/{name}/{key}") for label, name in _READINGS)
+
+
 CLAIMS: list[Claim] = [
     Claim(id="mechanics.eta_star", text="isotropic in-plane stiffness at eta* = 56 deg "
           "(gamma = 60 deg, a = b, d = 0.5a)", where=_S, case="stiffness", key="eta_star_deg",
@@ -49,7 +59,8 @@ CLAIMS: list[Claim] = [
           tol_basis="printed to the degree: +-0.5 deg", unit="deg",
           reason="{eta_star_deg:.1f} deg at our defaults; the sensitivity run closest to 56 "
                  "deg is {closest_eta_star}; " + _OPEN,
-          figure="stiffness_vs_eta.png", paper_figure="Fig. Stiffness(b)"),
+          others=_others("eta_star_deg"), figure="stiffness_vs_eta.png",
+          paper_figure="Fig. Stiffness(b)"),
     Claim(id="mechanics.K_star", text="isotropic stiffness K*_xy = 6.9e4 N/m", where=_S,
           case="stiffness", key="K_star_N_per_m", paper_value=6.9e4, printed=r"6.9\times10^4",
           quote=_Q_K, abs_tol=0.05e4, tol_basis="printed to two figures: +-0.05e4 N/m",
@@ -57,7 +68,8 @@ CLAIMS: list[Claim] = [
           reason="our model gives {K_star_N_per_m:.3g} N/m ({K_star_over_paper:.3f} of the "
                  "paper's); the sensitivity run closest is {closest_K_star}; an independent "
                  "linear model found 2e3..5.5e4 N/m (PAPER_NOTES); " + _OPEN,
-          figure="stiffness_vs_eta.png", paper_figure="Fig. Stiffness(b)"),
+          others=_others("K_star_N_per_m"), figure="stiffness_vs_eta.png",
+          paper_figure="Fig. Stiffness(b)"),
     Claim(id="mechanics.K_max", text="highest K_xy among the polar plots 1.1e5 N/m", where=_S,
           case="stiffness", key="K_xy_max_N_per_m", paper_value=1.1e5, printed=r"1.1\times10^5",
           quote=_Q_K, abs_tol=0.05e5, tol_basis="printed to two figures: +-0.05e5 N/m",
@@ -83,15 +95,17 @@ CLAIMS: list[Claim] = [
     Claim(id="mechanics.exponent_d", text="K* scales roughly as d^-1", where=_S,
           case="stiffness", key="exponent_d", paper_value=-1.0, printed="d^{-1}", quote=_Q_EXP,
           abs_tol=1 / 6, tol_basis=_EXP_TOL, reason=_EXP_REASON.format(name="d"),
-          figure="sensitivity.png"),
+          others=_others("exponent_d"), figure="sensitivity.png"),
     Claim(id="mechanics.exponent_w", text="K* scales roughly as w^(4/3)", where=_S,
           case="stiffness", key="exponent_w", paper_value=4 / 3,
           printed=r"w^{\frac{4}{3}}", quote=_Q_EXP, abs_tol=1 / 6, tol_basis=_EXP_TOL,
-          reason=_EXP_REASON.format(name="w"), figure="sensitivity.png"),
+          reason=_EXP_REASON.format(name="w"), others=_others("exponent_w"),
+          figure="sensitivity.png"),
     Claim(id="mechanics.exponent_t", text="K* scales roughly as t^(4/3) (link thickness)",
           where=_S, case="stiffness", key="exponent_t", paper_value=4 / 3,
           printed=r"t^{\frac{4}{3}}", quote=_Q_EXP, abs_tol=1 / 6, tol_basis=_EXP_TOL,
-          reason=_EXP_REASON.format(name="t"), figure="sensitivity.png"),
+          reason=_EXP_REASON.format(name="t"), others=_others("exponent_t"),
+          figure="sensitivity.png"),
     Claim(id="mechanics.fold60_rigid", text="flat-foldable eta = 60 deg: the elastic folding "
           "path shows no observable difference from the rigid one", where=_F + "(a)",
           case="folding_paths", key="eta60_max_beta_dev_deg", kind="reading",
