@@ -4,11 +4,17 @@
 the pattern of a :class:`~origami_core.mechanics.model.SparseAssembler`, in the layout of
 the back-end it picks: dense LAPACK Cholesky (n^3/3 flops), banded LAPACK Cholesky
 (``pbtrf`` in lower band storage, n kd^2, on the natural or a reverse Cuthill-McKee
-ordering computed once per pattern) or SuperLU (minimum degree on A^T + A, symmetric
-mode; :func:`factorize` for any sparse matrix).  ``method="auto"`` picks by flop count and,
-where SuperLU's cost cannot be told from the pattern, by timing both once per pattern (the
-"probe").  A tangent that is not positive definite falls back to dense LU or SuperLU; every
-route tests the pivot ratio and raises :class:`SingularStiffnessError` for a mechanism.
+ordering computed once per pattern), SuperLU (minimum degree on A^T + A, symmetric
+mode; :func:`factorize` for any sparse matrix), and two optional sparse direct routes for
+large layered stacks: SuperLU on a METIS nested-dissection ordering computed once per
+pattern (``"superlu-nd"``, needs ``pymetis``) and MKL PARDISO (``"pardiso"``, needs
+``pypardiso``; symmetric indefinite, its symbolic analysis (ordering + symbolic
+factorisation) done once per pattern and buffer, each tangent only a numeric
+refactorisation).  ``method="auto"`` picks by flop count and, where the sparse cost cannot
+be told from the pattern, by timing banded and the best available sparse route once per
+pattern (the "probe").  A tangent that is not positive definite falls back to dense LU or
+SuperLU; every route tests the pivot ratio and raises :class:`SingularStiffnessError` for a
+mechanism.
 BLAS runs single-threaded inside (:func:`origami_core.threads.blas_threads`).
 """
 
@@ -29,7 +35,9 @@ from ..validation import ParameterError
 from .model import SparseAssembler
 
 __all__ = ["SingularStiffnessError", "Factorization", "factorize", "factorize_data",
-           "BLAS_THREADS"]
+           "BLAS_THREADS", "METHODS", "sparse_route", "have_pardiso", "have_metis"]
+
+METHODS = ("auto", "dense", "banded", "superlu", "superlu-nd", "pardiso")
 
 Array = NDArray[np.float64]
 
@@ -77,20 +85,22 @@ def _check_pivots(d: Array, what: str, rcond: float) -> None:
         raise _singular(what, float(ratio), rcond)
 
 
-def factorize(K: sp.spmatrix, what: str = "stiffness", rcond: float = 1e-13) -> Factorization:
+def factorize(K: sp.spmatrix, what: str = "stiffness", rcond: float = 1e-13,
+              permc_spec: str = "MMD_AT_PLUS_A") -> Factorization:
     """Sparse LU of ``K`` (SuperLU); raises SingularStiffnessError for a singular K.
 
     The test is on the pivots: ``min |U_ii| < rcond * max |U_ii|`` means a
     (numerically) zero-energy mode, i.e. an unconstrained mechanism.  The
     symmetric pattern is ordered by minimum degree on K + K^T with SuperLU's
     symmetric mode (diagonal pivots preferred), 2-5x faster than COLAMD on the
-    bar-and-hinge tangents (benchmarks/results/mechanics.md).
+    bar-and-hinge tangents (benchmarks/results/mechanics.md); ``permc_spec="NATURAL"``
+    keeps an ordering applied beforehand (the nested dissection of "superlu-nd").
     """
     K = sp.csc_matrix(K)
     if not np.all(np.isfinite(K.data)):
         raise ValueError(f"{what} matrix has non-finite entries")
     try:
-        lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+        lu = spla.splu(K, permc_spec=permc_spec, diag_pivot_thresh=0.1,
                        options=dict(SymmetricMode=True))
     except RuntimeError as exc:
         raise SingularStiffnessError(
@@ -98,6 +108,152 @@ def factorize(K: sp.spmatrix, what: str = "stiffness", rcond: float = 1e-13) -> 
             "motion is not constrained; add supports or lock creases") from exc
     _check_pivots(lu.U.diagonal(), what, rcond)
     return Factorization("superlu", lu.solve, None)
+
+
+# ---------------------------------------------------------------- optional sparse routes
+_OPTIONAL: dict[str, bool] = {}
+
+
+def have_metis() -> bool:
+    """True where ``pymetis`` (METIS nested dissection) imports."""
+    if "metis" not in _OPTIONAL:
+        try:
+            import pymetis  # noqa: F401
+            _OPTIONAL["metis"] = True
+        except ImportError:
+            _OPTIONAL["metis"] = False
+    return _OPTIONAL["metis"]
+
+
+def have_pardiso() -> bool:
+    """True where ``pypardiso`` imports and finds MKL's ``mkl_rt``."""
+    if "pardiso" not in _OPTIONAL:
+        try:
+            import pypardiso
+            pypardiso.PyPardisoSolver()
+            _OPTIONAL["pardiso"] = True
+        except (ImportError, OSError):
+            _OPTIONAL["pardiso"] = False
+    return _OPTIONAL["pardiso"]
+
+
+def sparse_route() -> str:
+    """The best installed sparse direct method: "pardiso", "superlu-nd" or "superlu"
+    (measured on the 7-layer tangent: benchmarks/results/mechanics_solvers.md)."""
+    return "pardiso" if have_pardiso() else "superlu-nd" if have_metis() else "superlu"
+
+
+def nested_dissection(rows: NDArray[np.int64], cols: NDArray[np.int64], n: int
+                      ) -> NDArray[np.int64]:
+    """METIS nested-dissection ordering (n,) of the symmetric pattern given by its upper
+    triangle ``rows`` <= ``cols`` (``perm[k]``: the original index in position k)."""
+    import pymetis
+
+    off = rows != cols
+    g = sp.csr_matrix((np.ones(2 * int(off.sum()), dtype=np.int8),
+                       (np.concatenate([rows[off], cols[off]]),
+                        np.concatenate([cols[off], rows[off]]))), shape=(n, n))
+    g.sum_duplicates()
+    adj = pymetis.CSRAdjacency(g.indptr.astype(np.int64), g.indices.astype(np.int64)) \
+        if hasattr(pymetis, "CSRAdjacency") else None
+    perm, _ = (pymetis.nested_dissection(adj) if adj is not None else
+               pymetis.nested_dissection(xadj=g.indptr, adjncy=g.indices))
+    return np.asarray(perm, dtype=np.int64)
+
+
+class _Pardiso:
+    """One MKL PARDISO handle on a fixed upper-triangle pattern (real symmetric indefinite,
+    mtype -2, Bunch-Kaufman pivoting, METIS ordering): :meth:`factor` runs the symbolic
+    analysis (phase 11) on the first matrix only and a numeric factorisation (phase 22)
+    on every matrix; :meth:`solve` is phase 33.  Single-threaded (``BLAS_THREADS``)."""
+
+    def __init__(self, rows: NDArray[np.int64], cols: NDArray[np.int64], n: int) -> None:
+        import weakref
+
+        import pypardiso
+
+        ps = self.ps = pypardiso.PyPardisoSolver(mtype=-2)
+        ps.libmkl.MKL_Set_Num_Threads(BLAS_THREADS)
+        for i, v in ((1, 1), (2, 2), (10, 8), (11, 0), (13, 0), (21, 1), (24, 0), (12, 0),
+                     (56, 1)):  # own iparm; METIS; perturbation 1e-8; no scaling; pivots kept
+            ps.set_iparm(i, v)
+        self.n = n
+        indptr = np.searchsorted(rows, np.arange(n + 1))  # rows sorted: the data is CSR
+        self.diag_ok = bool(np.all(rows[indptr[:-1]] == cols[indptr[:-1]])) if n else True
+        self.ia = (indptr + 1).astype(np.int32)  # 1-based
+        self.ja = (cols + 1).astype(np.int32)
+        self.analysed = False
+        self._data = np.zeros(rows.size)
+        self.finalizer = weakref.finalize(self, _Pardiso._release, ps, self.ia, self.ja, n)
+
+    def _call(self, phase: int, b: Array) -> Array:
+        import ctypes
+
+        ps = self.ps
+        b = np.asfortranarray(b.reshape(self.n, -1), dtype=float)
+        x = np.zeros_like(b)
+        err = ctypes.c_int32(0)
+        i32 = ctypes.POINTER(ctypes.c_int32)
+        f64 = ctypes.POINTER(ctypes.c_double)
+        ps._mkl_pardiso(ps.pt.ctypes.data_as(ctypes.POINTER(ps._pt_type[0])),
+                        ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
+                        ctypes.byref(ctypes.c_int32(-2)), ctypes.byref(ctypes.c_int32(phase)),
+                        ctypes.byref(ctypes.c_int32(self.n)), self._data.ctypes.data_as(f64),
+                        self.ia.ctypes.data_as(i32), self.ja.ctypes.data_as(i32),
+                        ps.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(b.shape[1])),
+                        ps.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)),
+                        b.ctypes.data_as(f64), x.ctypes.data_as(f64), ctypes.byref(err))
+        if err.value != 0:
+            raise RuntimeError(f"PARDISO phase {phase} error {err.value}")
+        return x
+
+    @staticmethod
+    def _release(ps, ia, ja, n) -> None:  # phase -1: free PARDISO's internal memory
+        import ctypes
+
+        i32 = ctypes.POINTER(ctypes.c_int32)
+        err = ctypes.c_int32(0)
+        dummy = np.zeros(1)
+        vp = dummy.ctypes.data_as(ctypes.c_void_p)
+        ps._mkl_pardiso(ps.pt.ctypes.data_as(ctypes.POINTER(ps._pt_type[0])),
+                        ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
+                        ctypes.byref(ctypes.c_int32(-2)), ctypes.byref(ctypes.c_int32(-1)),
+                        ctypes.byref(ctypes.c_int32(n)), vp,
+                        ia.ctypes.data_as(i32), ja.ctypes.data_as(i32),
+                        ps.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(1)),
+                        ps.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)),
+                        vp, vp, ctypes.byref(err))
+
+    def factor(self, data: Array) -> tuple[bool, int]:
+        """Numeric factorisation of ``data`` (the analysis first, once): (positive
+        definite, number of perturbed pivots)."""
+        self._data[:] = data  # PARDISO keeps a pointer to the values until the next call
+        z = np.zeros(self.n)
+        if not self.analysed:
+            self._call(11, z)
+            self.analysed = True
+        self._call(22, z)
+        iparm = self.ps.iparm
+        return int(iparm[22]) == 0, int(iparm[13])  # iparm(23) negative pivots, (14) perturbed
+
+    def pivots(self) -> Array:
+        """(n,) the diagonal of the last factorisation (``pardiso_getdiag``, iparm(56) = 1)."""
+        import ctypes
+
+        df, da, err = np.zeros(self.n), np.zeros(self.n), ctypes.c_int32(0)
+        self.ps.libmkl.pardiso_getdiag(
+            self.ps.pt.ctypes.data_as(ctypes.c_void_p), df.ctypes.data_as(ctypes.c_void_p),
+            da.ctypes.data_as(ctypes.c_void_p), ctypes.byref(ctypes.c_int32(1)),
+            ctypes.byref(err))
+        if err.value != 0:
+            raise RuntimeError(f"pardiso_getdiag error {err.value}")
+        return df
+
+    def solve(self, b: Array) -> Array:
+        """Solution of K x = b for (n,) or (n, k) ``b`` on the last factorisation."""
+        with blas_threads(BLAS_THREADS):
+            x = self._call(33, np.asarray(b, dtype=float))
+        return x.reshape(b.shape)
 
 
 class _Layouts:
@@ -125,6 +281,27 @@ class _Layouts:
         self._buffers: dict[str, Array] = {}
         self.choice: str | None = None  # the method "auto" settled on by timing
         self.probe_s: dict[str, float] = {}  # those timings [s]
+        self.rows, self.cols = r, c
+        self._nd: NDArray[np.int64] | None = None  # METIS ordering (superlu-nd), once
+        self._pardiso: dict[str, _Pardiso] = {}  # one PARDISO handle per buffer slot
+
+    def nd_perm(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """The nested-dissection ordering and its inverse, computed on first use."""
+        if self._nd is None:
+            self._nd = nested_dissection(self.rows, self.cols, self.n)
+            self._nd_inv = np.empty(self.n, dtype=np.int64)
+            self._nd_inv[self._nd] = np.arange(self.n)
+        return self._nd, self._nd_inv
+
+    def pardiso(self, reuse: bool | str) -> _Pardiso:
+        """The PARDISO handle of buffer slot ``reuse`` (a fresh one for False): its
+        symbolic analysis is reused by every later matrix of the pattern."""
+        if reuse is False:
+            return _Pardiso(self.rows, self.cols, self.n)
+        key = str(reuse)
+        if key not in self._pardiso:
+            self._pardiso[key] = _Pardiso(self.rows, self.cols, self.n)
+        return self._pardiso[key]
 
     def zeros(self, name: str, shape: tuple[int, int], reuse: bool | str) -> Array:
         """A zeroed Fortran-order array; with ``reuse`` the one kept under (name, reuse)."""
@@ -142,8 +319,9 @@ class _Layouts:
         """The cheapest of banded Cholesky (n kd^2), dense (n^3/3) and SuperLU, or "probe".
 
         SuperLU's cost is not known from the pattern: where the banded Cholesky would
-        cost more than PROBE_FLOPS (up to BAND_MAX_FLOPS and BAND_MAX_BYTES), both are
-        timed on the first matrix and the faster is kept for the pattern
+        cost more than PROBE_FLOPS (up to BAND_MAX_FLOPS and BAND_MAX_BYTES), banded and
+        the best installed sparse route (:func:`sparse_route`) are timed on the first
+        matrix and the faster is kept for the pattern
         (benchmarks/results/mechanics.md: a 10 x 10-cell sheet banded 1.5 vs SuperLU
         6.7 ms; 7 layers of it with links, 23,661 DOF, banded 2.7 vs SuperLU 5.5 s).
         """
@@ -156,7 +334,7 @@ class _Layouts:
             return "dense"
         if band <= BAND_MAX_FLOPS and 8.0 * (self.kd + 1) * self.n <= BAND_MAX_BYTES:
             return "probe"
-        return "dense" if dense <= DENSE_MAX_FLOPS else "superlu"
+        return "dense" if dense <= DENSE_MAX_FLOPS else sparse_route()
 
 
 def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiffness",
@@ -166,7 +344,11 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
 
     ``method``: "dense" (LAPACK Cholesky, LU if not positive definite), "banded"
     (LAPACK banded Cholesky on a bandwidth-reducing ordering computed once; SuperLU
-    if not positive definite), "superlu", or "auto" (the cheapest by flop count:
+    if not positive definite), "superlu", "superlu-nd" (SuperLU on a METIS nested
+    dissection computed once; needs pymetis), "pardiso" (MKL PARDISO, symmetric
+    indefinite, the analysis once per pattern and buffer; needs pypardiso; a tangent with
+    perturbed pivots goes to SuperLU, which tests the pivot ratio), or "auto" (the
+    cheapest by flop count:
     banded n kd^2 or dense n^3/3 while <= PROBE_FLOPS; banded or SuperLU by timing
     both once per pattern while the banded cost is <= BAND_MAX_FLOPS; else dense or
     SuperLU; see ``_Layouts.auto``).  Singular matrices
@@ -194,13 +376,18 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
         if fb.method != "banded-cholesky":  # not positive definite: it was SuperLU anyway
             lay.choice = "superlu"
             return fb
-        fs = _factorize(lay, asm, data, what, rcond, "superlu", reuse_buffer)
+        route = sparse_route()
+        fs = _factorize(lay, asm, data, what, rcond, route, reuse_buffer)
         t2 = time.perf_counter()
         tb, ts = t1 - t0, t2 - t1
+        if route == "pardiso":  # its first call includes the once-per-pattern analysis
+            fs = _factorize(lay, asm, data, what, rcond, route, reuse_buffer)
+            ts = time.perf_counter() - t2
+            t2 = time.perf_counter()
         if ts < tb < 2.0 * ts:  # close: time banded again on its now allocated buffer
             fb = _factorize(lay, asm, data, what, rcond, "banded", reuse_buffer)
             tb = min(tb, time.perf_counter() - t2)
-        lay.probe_s = {"banded": tb, "superlu": ts}
+        lay.probe_s = {"banded": tb, route: ts}
         lay.choice = min(lay.probe_s, key=lay.probe_s.get)
         return fb if lay.choice == "banded" else fs
 
@@ -245,7 +432,30 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
         return fac
     if method == "superlu":
         return factorize(asm.csc(data), what, rcond)
-    raise ValueError(f"method = {method!r} must be 'auto', 'dense', 'banded' or 'superlu'")
+    if method == "superlu-nd":
+        perm, ip = lay.nd_perm()
+        K = asm.csc(data)[perm][:, perm].tocsc()
+        fac = factorize(K, what, rcond, permc_spec="NATURAL")  # the ND order as given
+        fac.method = "superlu-nd"
+        inner = fac._solve
+        fac._solve = lambda b: inner(b[perm])[ip]
+        return fac
+    if method == "pardiso":
+        pd = lay.pardiso(reuse)
+        if not pd.diag_ok:  # PARDISO needs every diagonal entry stored
+            return factorize(asm.csc(data), what, rcond)
+        with blas_threads(BLAS_THREADS):
+            try:
+                pos_def, perturbed = pd.factor(data)
+                _check_pivots(pd.pivots(), what, rcond)  # a mechanism: tiny pivots
+            except RuntimeError:
+                perturbed, pos_def = 1, False
+        if perturbed:  # tiny pivots perturbed: near-singular; SuperLU tests the pivot ratio
+            fac = factorize(asm.csc(data), what, rcond)
+            fac.positive_definite = False
+            return fac
+        return Factorization("pardiso", pd.solve, pos_def)
+    raise ValueError(f"method = {method!r} must be one of {', '.join(METHODS)}")
 
 
 def _threaded(fn: Callable[[Array], Array]) -> Callable[[Array], Array]:

@@ -1,0 +1,91 @@
+"""The optional sparse direct routes (METIS nested dissection + SuperLU, MKL PARDISO)
+against SuperLU on a multi-layer stack tangent; skipped where not installed."""
+
+import numpy as np
+import pytest
+
+from origami_core import Link, MiuraCell
+from origami_core.mechanics import SingularStiffnessError, mesh_stack, mgdcm
+from origami_core.mechanics.folding import folding_setup
+from origami_core.mechanics.linalg import factorize_data, sparse_route
+from origami_core.stack import Stack
+
+CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
+NEEDS = {"superlu-nd": "pymetis", "pardiso": "pypardiso"}
+
+
+@pytest.fixture(scope="module")
+def stack_tangent():
+    """Two layers of 3 x 3 cells with staggered links, 5 deg pre-fold (the paper's set-up)."""
+    s = folding_setup(Stack.uniform(CELL, Link(np.deg2rad(60), 0.02), 2, 6, 6),
+                      theta0=np.deg2rad(5.0))
+    M = s.mesh.model
+    _, data, asm = M.force_and_tangent_data(M.X0, s.free)
+    return s, data, asm
+
+
+@pytest.mark.parametrize("method", ["superlu-nd", "pardiso"])
+def test_sparse_route_agrees_with_superlu(stack_tangent, method):
+    pytest.importorskip(NEEDS[method])
+    _, data, asm = stack_tangent
+    K = asm.csc(data)
+    b = np.random.default_rng(3).standard_normal((K.shape[0], 2))
+    ref = factorize_data(asm, data, method="superlu").solve(b)
+    for _ in range(2):  # the second reuses the ordering / PARDISO's symbolic analysis
+        fac = factorize_data(asm, data, method=method, reuse_buffer="t")
+        x = fac.solve(b)
+        assert fac.method == method
+        assert np.abs(x - ref).max() <= 1e-10 * np.abs(ref).max()
+        assert np.linalg.norm(K @ x - b) <= 1e-10 * np.linalg.norm(b)
+    if method == "pardiso":
+        assert fac.positive_definite  # a stable stress-free state: no negative pivots
+        neg = factorize_data(asm, -data, method=method, reuse_buffer="n")
+        assert neg.positive_definite is False  # inertia: every pivot negative
+        assert np.allclose(neg.solve(b), -ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("method", ["superlu-nd", "pardiso"])
+def test_sparse_route_refuses_a_mechanism(method):
+    pytest.importorskip(NEEDS[method])
+    m = mesh_stack(Stack.basic_assembly(CELL, Link(np.deg2rad(60), 0.02)), np.deg2rad(30))
+    free = np.ones(m.model.n_dof, bool)
+    _, data, asm = m.model.force_and_tangent_data(m.model.X0, free, geometric=False)
+    with pytest.raises(SingularStiffnessError, match="not constrained"):
+        factorize_data(asm, data, method=method)
+
+
+@pytest.mark.parametrize("method", ["superlu-nd", "pardiso"])
+def test_mgdcm_path_is_the_same_with_each_route(stack_tangent, method):
+    pytest.importorskip(NEEDS[method])
+    s = stack_tangent[0]
+    runs = [mgdcm(s.mesh.model, s.free, s.load, n_steps=3, lam0=0.05, tol=1e-8, method=m)
+            for m in ("banded", method)]
+    assert runs[1].stats["method"] == method
+    u = np.abs(runs[0].x[-1] - runs[0].x[0]).max()
+    assert np.abs(runs[1].x - runs[0].x).max() <= 1e-6 * u
+    assert np.allclose(runs[1].lam, runs[0].lam, rtol=1e-6)
+
+
+def test_sparse_route_is_an_installed_one():
+    route = sparse_route()
+    assert route in ("pardiso", "superlu-nd", "superlu")
+    if route != "superlu":
+        pytest.importorskip(NEEDS[route])
+
+
+def test_auto_works_without_the_optional_solvers(stack_tangent, monkeypatch):
+    """With neither pymetis nor pypardiso, "auto" uses banded / SuperLU as before."""
+    import origami_core.mechanics.linalg as la
+
+    monkeypatch.setattr(la, "_OPTIONAL", {"metis": False, "pardiso": False})
+    assert la.sparse_route() == "superlu"
+    _, data, asm = stack_tangent
+    asm2 = type(asm).__new__(type(asm))
+    asm2.__dict__.update({k: v for k, v in asm.__dict__.items() if k != "_layouts"})
+    lay = la._Layouts(asm2)
+    monkeypatch.setattr(la, "PROBE_FLOPS", 0.0)  # force the probe on this small pattern
+    lay.choice = None
+    asm2._layouts = lay
+    fac = la.factorize_data(asm2, data)
+    assert set(lay.probe_s) == {"banded", "superlu"}
+    assert fac.method in ("banded-cholesky", "superlu")
