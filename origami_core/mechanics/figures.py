@@ -68,12 +68,24 @@ def sensitivity_figure(ds, eta_paper: float, K_paper: float):
     return fig
 
 
+def _flag(ds, path) -> str:
+    """' (not converged)' / ' (left branch)' for a flagged path (drawn grey, dashed)."""
+    out = []
+    if "converged" in ds and not bool(ds["converged"].sel(path=path)):
+        out.append("not converged")
+    if "left_branch" in ds and bool(ds["left_branch"].sel(path=path)):
+        out.append("left branch")
+    return f" ({', '.join(out)})" if out else ""
+
+
 def folding_paths_figure(ds):
     """Elastic beta(theta) against the rigid path (Fig. FoldingPaths (i))."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for n, path in enumerate(ds.path.values):
         th, b, br = (ds[v].sel(path=path) for v in ("theta", "beta", "beta_rigid"))
-        ax.plot(th, b, "-", color=f"C{n}", label=f"{path} elastic")
+        flag = _flag(ds, path)
+        ax.plot(th, b, "--" if flag else "-", color="0.6" if flag else f"C{n}",
+                label=f"{path} elastic{flag}")
         ax.plot(th, br, ":", color=f"C{n}")
     ax.set(xlabel="fold angle theta [deg]", ylabel="link angle beta [deg]",
            title="Elastic (solid) and rigid (dotted) folding paths")
@@ -84,8 +96,11 @@ def folding_paths_figure(ds):
 def load_displacement_figure(ds):
     """Folding force per node versus Delta (Fig. FoldingPaths (ii))."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    for path in ds.path.values:
-        ax.plot(1e3 * ds.delta.sel(path=path), ds["force"].sel(path=path), label=str(path))
+    for n, path in enumerate(ds.path.values):
+        flag = _flag(ds, path)
+        ax.plot(1e3 * ds.delta.sel(path=path), ds["force"].sel(path=path),
+                "--" if flag else "-", color="0.6" if flag else f"C{n}",
+                label=f"{path}{flag}")
     ax.set(xlabel="Delta along -x [mm]", ylabel="force per load node [N]",
            title="Load-displacement of the folding paths")
     ax.legend(fontsize=7)

@@ -152,6 +152,15 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
                         perturb_nodes=pert_nodes, perturb_dir0=d0, perturb_ratio=perturb_ratio)
 
 
+# A mean link rotation larger than this within one increment is a jump between branches
+# (the steps change beta by < 4 deg on the paths of folding_paths; the runaway E = 0.5 E0
+# path of issue 13 jumped by 58 deg)
+BETA_JUMP = np.deg2rad(20.0)
+# The corrector's total correction may not exceed the predicted step (solvers.mgdcm
+# max_jump): larger ones landed on the other eta = 90 deg branch after the snap-back
+MAX_JUMP = 1.0
+
+
 @dataclass
 class FoldPath:
     """An elastic folding path with its rigid reference."""
@@ -169,6 +178,22 @@ class FoldPath:
     def max_beta_deviation(self) -> float:
         """max |beta - beta_rigid| over the path [rad]."""
         return float(np.max(np.abs(self.beta - self.beta_rigid)))
+
+    def left_branch(self, beta_jump: float = BETA_JUMP) -> bool:
+        """True where the path has left the physical folding branch: the folding force
+        turns negative (under a proportional folding load the path has passed back through
+        the unloaded state and folds the other way, the runaway of issue 13) or the mean
+        link angle jumps by more than ``beta_jump`` [rad] within one increment (the
+        corrector converged on another equilibrium branch)."""
+        lam = self.lam[1:]
+        neg = bool(np.any(lam < -1e-9 * max(float(np.abs(lam).max(initial=0.0)), 1e-300)))
+        jump = bool(self.beta.size > 1 and np.abs(np.diff(self.beta)).max() > beta_jump)
+        return neg or jump
+
+    @property
+    def ok(self) -> bool:
+        """Converged and on the physical branch (:meth:`left_branch`)."""
+        return bool(self.path.converged and not self.left_branch())
 
     def transition(self, beta_switch: float = np.pi / 4) -> tuple[float, float] | None:
         """Sway-to-fold transition of a double-branch path (eta = 90 deg).
@@ -193,19 +218,26 @@ class FoldPath:
 
 def fold_path(setup: FoldingSetup, n_steps: int = 200, lam0: float = 0.2,
               theta_max: float = np.deg2rad(80.0), tol: float = 1e-8,
-              on_failure: str = "stop") -> FoldPath:
-    """Fold from flat by MGDCM until the bottom layer reaches ``theta_max`` [rad]."""
+              on_failure: str = "stop", max_jump: float | None = MAX_JUMP,
+              max_iter: int = 30, max_cuts: int = 6) -> FoldPath:
+    """Fold from flat by MGDCM until the bottom layer reaches ``theta_max`` [rad]
+    (``max_jump``, ``max_iter``, ``max_cuts``: the branch-jump check, iteration and
+    step-halving limits of :func:`~.solvers.mgdcm`)."""
     mesh = setup.mesh
     t0 = time.perf_counter()
 
     def record(x: Array) -> dict[str, float]:
+        # link angles in (-90, 270] deg: a link of a self-locking design rotating past
+        # 180 deg (deep past its locking angle) would wrap to -180 and jump the mean
         b = mesh.link_angles(x)
+        b = np.where(b <= -np.pi / 2, b + 2.0 * np.pi, b)
         return dict(theta=mesh.fold_angle(x), beta=float(np.mean(b)),
                     beta_spread=float(np.ptp(b)), delta=setup.delta(x))
 
     res = mgdcm(mesh.model, setup.free, setup.load, n_steps=n_steps, lam0=lam0, tol=tol,
                 stop=lambda x, lam: mesh.fold_angle(x) >= theta_max, record=record,
-                on_failure=on_failure)
+                on_failure=on_failure, max_jump=max_jump, max_iter=max_iter,
+                max_cuts=max_cuts)
     rec = res.records
     cell, link = mesh.stack.cell, mesh.stack.link
     beta_rigid = sway_angle(cell, link, np.clip(rec["theta"], 0.0, np.pi / 2))
@@ -464,6 +496,10 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
                 "E_factor": ("path", [r[2] for r in runs],
                              dict(units="1", long_name="E / E0 of the path"))},
     )
+    ds["converged"] = ("path", [bool(r[3].path.converged) for r in runs], dict(
+        long_name="every increment converged (else the path stops short)"))
+    ds["left_branch"] = ("path", [r[3].left_branch() for r in runs], dict(
+        long_name="left the physical folding branch (force < 0 or a link-angle jump)"))
     wall = time.perf_counter() - t0
     ds.attrs.update(solver="MGDCM", wall_s=wall, supports=p.supports, perturb=p.perturb,
                     messages="; ".join(f"{r[0]}: {r[3].path.message}" for r in runs))

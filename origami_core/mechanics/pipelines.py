@@ -209,12 +209,14 @@ class FoldingPaths(Pipeline):
                 summary[f"{key}_max_miura_misfit"] = run.max_miura_misfit
             summary[f"{key}_theta_end_deg"] = float(np.rad2deg(fp.theta[-1]))
             summary[f"{key}_converged"] = bool(fp.path.converged)
+            summary[f"{key}_left_branch"] = fp.left_branch()
             summary[f"{key}_increments"] = fp.path.n_increments
             summary[f"{key}_wall_s"] = fp.path.wall_s
             if run.double_branch:
                 k_tr = run.transition
                 theta_tr = None if k_tr is None else float(np.rad2deg(fp.theta[k_tr]))
-                transitions[run.E_factor] = theta_tr
+                # a flagged path (unconverged or off the physical branch) gives no trend
+                transitions[run.E_factor] = theta_tr if fp.ok else None
                 summary[f"{key}_transition_theta_deg"] = theta_tr
                 summary[f"{key}_transition_force_N"] = (None if k_tr is None else
                                                         float(fp.lam[k_tr]))
@@ -231,7 +233,11 @@ class FoldingPaths(Pipeline):
             ts = [transitions[f] for f in sorted(transitions)]
             summary["eta90_transition_theta_by_E_deg"] = ts
             falls = None not in ts and bool(np.all(np.diff(ts) < 0))
-            summary["eta90_transition_trend_with_E"] = "decreasing" if falls else "not decreasing"
+            summary["eta90_transition_trend_with_E"] = (
+                "decreasing" if falls else "not decreasing" if None not in ts else
+                "undetermined (flagged or transition-free paths)")
+            summary["eta90_flagged_E_factors"] = [f for f in sorted(transitions)
+                                                  if transitions[f] is None]
         figs = {"folding_paths": figures.folding_paths_figure(ds),
                 "load_displacement": figures.load_displacement_figure(ds)}
         return PipelineResult(dataset=ds, summary=summary, figures=figs)

@@ -105,8 +105,9 @@ class PathResult:
     (factorisations, each with its solves), ``cholesky`` (of which positive definite),
     ``forces`` (force-only evaluations of the modified corrector), ``refreshes``
     (its fresh tangents), ``rejected`` (its undone chord steps), ``t_assembly_s``,
-    ``t_factor_s``, ``t_solve_s``, ``t_force_s``, ``cuts`` (step halvings), ``method``,
-    ``corrector``.
+    ``t_factor_s``, ``t_solve_s``, ``t_force_s``, ``cuts`` (step halvings), ``jumps``
+    (increments rejected by ``max_jump``), ``flips`` (increments that converged only with
+    the other load-step sign, ``max_jump`` set), ``method``, ``corrector``.
     """
 
     lam: Array
@@ -137,7 +138,8 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
           record: Callable[[Array], dict[str, float]] | None = None,
           on_failure: str = "raise", x0: Array | None = None, method: str = "auto",
           target_iter: int | None = None, max_growth: float = 2.0,
-          corrector: str = "newton", refresh_rate: float = 0.5) -> PathResult:
+          corrector: str = "newton", refresh_rate: float = 0.5,
+          max_jump: float | None = None) -> PathResult:
     """Trace the equilibrium path of ``model`` under a proportional load by MGDCM.
 
     Parameters
@@ -175,6 +177,15 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         ``tol``; the converged state's tangent is assembled for the next predictor in
         both.  Chord steps pay off where a factorisation costs many force evaluations.
     refresh_rate : see ``corrector``; in (0, 1).
+    max_jump : None (no check) or the largest accepted ratio |x - x_pred| / |x_pred - x_k|
+        of the corrector's total correction to the predicted step (2-norms over all DOFs).
+        A corrector that wanders further before it converges has usually found another
+        equilibrium branch (near a bifurcation or after a snap-back, where the GSP sign
+        can be wrong for one increment): the increment is rejected like a failed one and
+        retried with half the step (counted in ``stats["jumps"]``).  With ``max_jump`` set,
+        an increment
+        that fails every halving is retried once with the other sign of the load step
+        (a limit point the GSP sign test missed; ``stats["flips"]``).
     """
     if on_failure not in ("raise", "stop"):
         raise ValueError(f"on_failure = {on_failure!r} must be 'raise' or 'stop'")
@@ -186,12 +197,14 @@ def mgdcm(model: BarHingeModel, free: NDArray[np.bool_],
         raise ValueError(f"corrector = {corrector!r} must be 'newton' or 'modified'")
     if not 0.0 < refresh_rate < 1.0:
         raise ValueError(f"refresh_rate = {refresh_rate} must be in (0, 1)")
+    if max_jump is not None and not max_jump > 0.0:
+        raise ValueError(f"max_jump = {max_jump} must be > 0 or None")
     with blas_threads(BLAS_THREADS):
         return _MGDCM(model, free, load, lam0=lam0, tol=tol, max_iter=max_iter,
                       max_cuts=max_cuts, record=record, x0=x0, method=method,
                       target_iter=target_iter, max_growth=max_growth,
-                      modified=corrector == "modified", refresh_rate=refresh_rate
-                      ).run(n_steps, stop, on_failure)
+                      modified=corrector == "modified", refresh_rate=refresh_rate,
+                      max_jump=max_jump).run(n_steps, stop, on_failure)
 
 
 class _MGDCM:
@@ -211,13 +224,14 @@ class _MGDCM:
                  max_iter: int, max_cuts: int,
                  record: Callable[[Array], dict[str, float]] | None, x0: Array | None,
                  method: str, target_iter: int | None, max_growth: float, modified: bool,
-                 refresh_rate: float) -> None:
+                 refresh_rate: float, max_jump: float | None = None) -> None:
         self.t_start = time.perf_counter()
         self.model, self.free, self.load = model, free, load
         self.lam0, self.tol, self.max_iter, self.max_cuts = lam0, tol, max_iter, max_cuts
         self.record, self.method = record, method
         self.target_iter, self.max_growth = target_iter, max_growth
         self.modified, self.refresh_rate = modified, refresh_rate
+        self.max_jump = max_jump
         self.x = (model.X0 if x0 is None else x0).copy()
         self.lam = 0.0
         self.lams, self.xs, self.its, self.ress = [0.0], [self.x.copy()], [0], [0.0]
@@ -227,7 +241,7 @@ class _MGDCM:
                 self.recs[k] = [v]
         self.stats = dict(assemblies=0, tangents=0, cholesky=0, forces=0, refreshes=0,
                           rejected=0, t_assembly_s=0.0, t_factor_s=0.0, t_solve_s=0.0,
-                          t_force_s=0.0, cuts=0, method="",
+                          t_force_s=0.0, cuts=0, jumps=0, flips=0, method="",
                           corrector="modified" if modified else "newton")
         # modified corrector: last measured costs [s] of a force evaluation, a chord step
         # (force + solve) and a fresh Newton step (assembly + factorisation + solves)
@@ -329,6 +343,7 @@ class _MGDCM:
         dx = np.zeros(model.n_dof)
         dx[free] = dlam * uP + uR
         xk = self.x + dx.reshape(-1, 3)
+        x_pred, step = xk.copy(), float(np.linalg.norm(dx))
         res = np.inf
         fac = fac0  # modified corrector: the factorisation in use (u_P is its)
         chord_from = None  # (xk, lam_k, R, res) before the last chord step
@@ -342,6 +357,9 @@ class _MGDCM:
             R = lam_k * P - f_k
             res = np.linalg.norm(R) / max(abs(lam_k) * np.linalg.norm(P), 1e-300)
             if res < self.tol and it > 2 or res < 1e-3 * self.tol:
+                if self.max_jump is not None and self._jumped(xk, x_pred, step):
+                    self.stats["jumps"] += 1  # converged on another branch: reject, halve
+                    return False, xk, lam_k, uP1, res, it
                 if data is None:
                     f_k, data, asm = self.tangent(xk)
                 self.last = (f_k, data, asm)
@@ -386,6 +404,14 @@ class _MGDCM:
                 break
         return False, xk, lam_k, uP1, res, it
 
+    def _jumped(self, xk: Array, x_pred: Array, step: float) -> bool:
+        """The converged point ``xk`` is off the traced branch: the corrector moved it
+        more than ``max_jump`` times the predicted ``step`` from the predicted point
+        ``x_pred``.  (A test on the increment turning back against the previous one was
+        tried and dropped: the E = 0.8 E0 eta = 90 deg path turns sharply at its second
+        limit point, theta = 53 deg, and no step halving then passes it.)"""
+        return bool(np.linalg.norm(xk - x_pred) > self.max_jump * step)
+
     def accept(self, xk: Array, lam_k: float, uP1: Array, res: float, it: int,
                cut: int) -> None:
         """Move the state to the converged point of an increment and record it."""
@@ -425,6 +451,21 @@ class _MGDCM:
                 if ok:
                     break
                 self.stats["cuts"] += 1
+            if not ok and self.max_jump is not None and self.uP11 is not None:
+                # near a limit point the GSP sign test can miss the sign change of the
+                # load step: try the other sign once (max_jump rejects a landing on
+                # another branch)
+                self.sign = -self.sign
+                for cut in range(self.max_cuts + 1):
+                    dlam = self.sign * self.lam0 * self.step_scale * np.sqrt(abs(
+                        float(self.uP11 @ self.uP11) / float(self.uP_prev @ uP0))) / 2.0**cut
+                    ok, xk, lam_k, uP1, res, it = self.corrector(P, fac0, uP0, uR0, dlam)
+                    if ok:
+                        self.stats["flips"] += 1
+                        break
+                    self.stats["cuts"] += 1
+                if not ok:
+                    self.sign = -self.sign
             if not ok:
                 message = (f"increment {k} did not converge after {self.max_cuts} step "
                            f"halvings (relative residual {res:.2e} > tol {self.tol:g})")
