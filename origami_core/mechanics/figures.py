@@ -68,6 +68,14 @@ def sensitivity_figure(ds, eta_paper: float, K_paper: float):
     return fig
 
 
+# path colours: the default cycle without its grey (C7), which marks flagged paths
+_COLORS = [f"C{i}" for i in range(10) if i != 7]
+
+
+def _color(n: int, flag: str) -> str:
+    return "0.6" if flag else _COLORS[n % len(_COLORS)]
+
+
 def _flag(ds, path) -> str:
     """' (not converged)' / ' (left branch)' for a flagged path (drawn grey, dashed)."""
     out = []
@@ -84,9 +92,9 @@ def folding_paths_figure(ds):
     for n, path in enumerate(ds.path.values):
         th, b, br = (ds[v].sel(path=path) for v in ("theta", "beta", "beta_rigid"))
         flag = _flag(ds, path)
-        ax.plot(th, b, "--" if flag else "-", color="0.6" if flag else f"C{n}",
+        ax.plot(th, b, "--" if flag else "-", color=_color(n, flag),
                 label=f"{path} elastic{flag}")
-        ax.plot(th, br, ":", color=f"C{n}")
+        ax.plot(th, br, ":", color=_color(n, ""))
     ax.set(xlabel="fold angle theta [deg]", ylabel="link angle beta [deg]",
            title="Elastic (solid) and rigid (dotted) folding paths")
     ax.legend(fontsize=7)
@@ -99,8 +107,7 @@ def load_displacement_figure(ds):
     for n, path in enumerate(ds.path.values):
         flag = _flag(ds, path)
         ax.plot(1e3 * ds.delta.sel(path=path), ds["force"].sel(path=path),
-                "--" if flag else "-", color="0.6" if flag else f"C{n}",
-                label=f"{path}{flag}")
+                "--" if flag else "-", color=_color(n, flag), label=f"{path}{flag}")
     ax.set(xlabel="Delta along -x [mm]", ylabel="force per load node [N]",
            title="Load-displacement of the folding paths")
     ax.legend(fontsize=7)
