@@ -9,8 +9,8 @@ mode; :func:`factorize` for any sparse matrix), and two optional sparse direct r
 large layered stacks: SuperLU on a METIS nested-dissection ordering computed once per
 pattern (``"superlu-nd"``, needs ``pymetis``) and MKL PARDISO (``"pardiso"``, needs
 ``pypardiso``; symmetric indefinite, its symbolic analysis (ordering + symbolic
-factorisation) done once per pattern and buffer, each tangent only a numeric
-refactorisation).  ``method="auto"`` picks by flop count and, where the sparse cost cannot
+factorisation) done once per pattern and shared by the buffer slots, each tangent only a
+numeric refactorisation).  ``method="auto"`` picks by flop count and, where the sparse cost cannot
 be told from the pattern, by timing banded and the best available sparse route once per
 pattern (the "probe").  A tangent that is not positive definite falls back to dense LU or
 SuperLU; every route tests the pivot ratio and raises :class:`SingularStiffnessError` for a
@@ -163,9 +163,13 @@ def nested_dissection(rows: NDArray[np.int64], cols: NDArray[np.int64], n: int
 
 class _Pardiso:
     """One MKL PARDISO handle on a fixed upper-triangle pattern (real symmetric indefinite,
-    mtype -2, Bunch-Kaufman pivoting, METIS ordering): :meth:`factor` runs the symbolic
-    analysis (phase 11) on the first matrix only and a numeric factorisation (phase 22)
-    on every matrix; :meth:`solve` is phase 33.  Single-threaded (``BLAS_THREADS``)."""
+    mtype -2, Bunch-Kaufman pivoting, METIS ordering) holding up to ``MAXFCT`` numeric
+    factorisations (PARDISO's ``mnum``) that share ONE symbolic analysis: :meth:`factor`
+    runs the analysis (phase 11) on the first matrix only and a numeric factorisation
+    (phase 22) into factor ``mnum`` on every matrix; :meth:`solve` is phase 33.
+    Single-threaded (``BLAS_THREADS``)."""
+
+    MAXFCT = 4  # numeric factorisations kept at once (the solvers use 2 buffer slots)
 
     def __init__(self, rows: NDArray[np.int64], cols: NDArray[np.int64], n: int) -> None:
         import weakref
@@ -183,10 +187,12 @@ class _Pardiso:
         self.ia = (indptr + 1).astype(np.int32)  # 1-based
         self.ja = (cols + 1).astype(np.int32)
         self.analysed = False
-        self._data = np.zeros(rows.size)
-        self.finalizer = weakref.finalize(self, _Pardiso._release, ps, self.ia, self.ja, n)
+        # PARDISO keeps a pointer to each factor's values (iterative refinement in phase 33)
+        self._data = np.zeros((self.MAXFCT, rows.size))
+        self.finalizer = weakref.finalize(self, _Pardiso._release, ps, self.ia, self.ja, n,
+                                          self.MAXFCT)
 
-    def _call(self, phase: int, b: Array) -> Array:
+    def _call(self, phase: int, b: Array, mnum: int = 1) -> Array:
         import ctypes
 
         ps = self.ps
@@ -196,9 +202,11 @@ class _Pardiso:
         i32 = ctypes.POINTER(ctypes.c_int32)
         f64 = ctypes.POINTER(ctypes.c_double)
         ps._mkl_pardiso(ps.pt.ctypes.data_as(ctypes.POINTER(ps._pt_type[0])),
-                        ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
+                        ctypes.byref(ctypes.c_int32(self.MAXFCT)),
+                        ctypes.byref(ctypes.c_int32(mnum)),
                         ctypes.byref(ctypes.c_int32(-2)), ctypes.byref(ctypes.c_int32(phase)),
-                        ctypes.byref(ctypes.c_int32(self.n)), self._data.ctypes.data_as(f64),
+                        ctypes.byref(ctypes.c_int32(self.n)),
+                        self._data[mnum - 1].ctypes.data_as(f64),
                         self.ia.ctypes.data_as(i32), self.ja.ctypes.data_as(i32),
                         ps.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(b.shape[1])),
                         ps.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)),
@@ -208,7 +216,7 @@ class _Pardiso:
         return x
 
     @staticmethod
-    def _release(ps, ia, ja, n) -> None:  # phase -1: free PARDISO's internal memory
+    def _release(ps, ia, ja, n, maxfct) -> None:  # phase -1: free PARDISO's memory
         import ctypes
 
         i32 = ctypes.POINTER(ctypes.c_int32)
@@ -216,7 +224,7 @@ class _Pardiso:
         dummy = np.zeros(1)
         vp = dummy.ctypes.data_as(ctypes.c_void_p)
         ps._mkl_pardiso(ps.pt.ctypes.data_as(ctypes.POINTER(ps._pt_type[0])),
-                        ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
+                        ctypes.byref(ctypes.c_int32(maxfct)), ctypes.byref(ctypes.c_int32(1)),
                         ctypes.byref(ctypes.c_int32(-2)), ctypes.byref(ctypes.c_int32(-1)),
                         ctypes.byref(ctypes.c_int32(n)), vp,
                         ia.ctypes.data_as(i32), ja.ctypes.data_as(i32),
@@ -224,36 +232,38 @@ class _Pardiso:
                         ps.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)),
                         vp, vp, ctypes.byref(err))
 
-    def factor(self, data: Array) -> tuple[bool, int]:
-        """Numeric factorisation of ``data`` (the analysis first, once): (positive
-        definite, number of perturbed pivots)."""
-        self._data[:] = data  # PARDISO keeps a pointer to the values until the next call
+    def factor(self, data: Array, mnum: int = 1) -> tuple[bool, int]:
+        """Numeric factorisation of ``data`` into factor ``mnum`` (the analysis first,
+        once for all factors): (positive definite, number of perturbed pivots)."""
+        self._data[mnum - 1] = data
         z = np.zeros(self.n)
         if not self.analysed:
-            self._call(11, z)
+            self._call(11, z, 1)
             self.analysed = True
-        self._call(22, z)
+        self._call(22, z, mnum)
         iparm = self.ps.iparm
         return int(iparm[22]) == 0, int(iparm[13])  # iparm(23) negative pivots, (14) perturbed
 
-    def pivots(self) -> Array:
-        """(n,) the diagonal of the last factorisation (``pardiso_getdiag``, iparm(56) = 1)."""
+    def pivots(self, mnum: int = 1) -> Array:
+        """(n,) the diagonal of factor ``mnum`` (``pardiso_getdiag``, iparm(56) = 1)."""
         import ctypes
 
         df, da, err = np.zeros(self.n), np.zeros(self.n), ctypes.c_int32(0)
         self.ps.libmkl.pardiso_getdiag(
             self.ps.pt.ctypes.data_as(ctypes.c_void_p), df.ctypes.data_as(ctypes.c_void_p),
-            da.ctypes.data_as(ctypes.c_void_p), ctypes.byref(ctypes.c_int32(1)),
+            da.ctypes.data_as(ctypes.c_void_p), ctypes.byref(ctypes.c_int32(mnum)),
             ctypes.byref(err))
         if err.value != 0:
             raise RuntimeError(f"pardiso_getdiag error {err.value}")
         return df
 
-    def solve(self, b: Array) -> Array:
-        """Solution of K x = b for (n,) or (n, k) ``b`` on the last factorisation."""
-        with blas_threads(BLAS_THREADS):
-            x = self._call(33, np.asarray(b, dtype=float))
-        return x.reshape(b.shape)
+    def solver(self, mnum: int) -> Callable[[Array], Array]:
+        """``solve(b)``: K x = b for (n,) or (n, k) ``b`` on factor ``mnum``."""
+        def solve(b: Array) -> Array:
+            with blas_threads(BLAS_THREADS):
+                x = self._call(33, np.asarray(b, dtype=float), mnum)
+            return x.reshape(b.shape)
+        return solve
 
 
 class _Layouts:
@@ -283,7 +293,8 @@ class _Layouts:
         self.probe_s: dict[str, float] = {}  # those timings [s]
         self.rows, self.cols = r, c
         self._nd: NDArray[np.int64] | None = None  # METIS ordering (superlu-nd), once
-        self._pardiso: dict[str, _Pardiso] = {}  # one PARDISO handle per buffer slot
+        self._pardiso: _Pardiso | None = None  # one analysis, a factor per buffer slot
+        self._mnum: dict[str, int] = {}
 
     def nd_perm(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """The nested-dissection ordering and its inverse, computed on first use."""
@@ -293,15 +304,19 @@ class _Layouts:
             self._nd_inv[self._nd] = np.arange(self.n)
         return self._nd, self._nd_inv
 
-    def pardiso(self, reuse: bool | str) -> _Pardiso:
-        """The PARDISO handle of buffer slot ``reuse`` (a fresh one for False): its
-        symbolic analysis is reused by every later matrix of the pattern."""
-        if reuse is False:
-            return _Pardiso(self.rows, self.cols, self.n)
-        key = str(reuse)
-        if key not in self._pardiso:
-            self._pardiso[key] = _Pardiso(self.rows, self.cols, self.n)
-        return self._pardiso[key]
+    def pardiso(self, reuse: bool | str) -> tuple[_Pardiso, int]:
+        """The PARDISO handle and factor number of buffer slot ``reuse``: every slot of the
+        pattern shares the handle's symbolic analysis (up to ``_Pardiso.MAXFCT`` slots;
+        False, or a slot beyond them, gets a fresh handle)."""
+        if reuse is not False:
+            if self._pardiso is None:
+                self._pardiso = _Pardiso(self.rows, self.cols, self.n)
+            key = str(reuse)
+            if key not in self._mnum and len(self._mnum) < _Pardiso.MAXFCT:
+                self._mnum[key] = len(self._mnum) + 1
+            if key in self._mnum:
+                return self._pardiso, self._mnum[key]
+        return _Pardiso(self.rows, self.cols, self.n), 1
 
     def zeros(self, name: str, shape: tuple[int, int], reuse: bool | str) -> Array:
         """A zeroed Fortran-order array; with ``reuse`` the one kept under (name, reuse)."""
@@ -346,7 +361,7 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
     (LAPACK banded Cholesky on a bandwidth-reducing ordering computed once; SuperLU
     if not positive definite), "superlu", "superlu-nd" (SuperLU on a METIS nested
     dissection computed once; needs pymetis), "pardiso" (MKL PARDISO, symmetric
-    indefinite, the analysis once per pattern and buffer; needs pypardiso; a tangent with
+    indefinite, the analysis once per pattern; needs pypardiso; a tangent with
     perturbed pivots goes to SuperLU, which tests the pivot ratio), or "auto" (the
     cheapest by flop count:
     banded n kd^2 or dense n^3/3 while <= PROBE_FLOPS; banded or SuperLU by timing
@@ -441,20 +456,20 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
         fac._solve = lambda b: inner(b[perm])[ip]
         return fac
     if method == "pardiso":
-        pd = lay.pardiso(reuse)
+        pd, mnum = lay.pardiso(reuse)
         if not pd.diag_ok:  # PARDISO needs every diagonal entry stored
             return factorize(asm.csc(data), what, rcond)
         with blas_threads(BLAS_THREADS):
             try:
-                pos_def, perturbed = pd.factor(data)
-                _check_pivots(pd.pivots(), what, rcond)  # a mechanism: tiny pivots
+                pos_def, perturbed = pd.factor(data, mnum)
+                _check_pivots(pd.pivots(mnum), what, rcond)  # a mechanism: tiny pivots
             except RuntimeError:
                 perturbed, pos_def = 1, False
         if perturbed:  # tiny pivots perturbed: near-singular; SuperLU tests the pivot ratio
             fac = factorize(asm.csc(data), what, rcond)
             fac.positive_definite = False
             return fac
-        return Factorization("pardiso", pd.solve, pos_def)
+        return Factorization("pardiso", pd.solver(mnum), pos_def)
     raise ValueError(f"method = {method!r} must be one of {', '.join(METHODS)}")
 
 

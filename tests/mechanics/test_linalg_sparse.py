@@ -42,6 +42,8 @@ def test_sparse_route_agrees_with_superlu(stack_tangent, method):
         neg = factorize_data(asm, -data, method=method, reuse_buffer="n")
         assert neg.positive_definite is False  # inertia: every pivot negative
         assert np.allclose(neg.solve(b), -ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+        # the two slots share one symbolic analysis but keep their own numeric factors
+        assert np.abs(fac.solve(b) - ref).max() <= 1e-10 * np.abs(ref).max()
 
 
 @pytest.mark.parametrize("method", ["superlu-nd", "pardiso"])
