@@ -86,10 +86,18 @@ def _flag(ds, path) -> str:
     return f" ({', '.join(out)})" if out else ""
 
 
+def _paths(ds):
+    """The paths to draw: those of the default reading (the readings table is in the
+    summary; their paths stay in result.nc)."""
+    if "reading" not in ds.coords:
+        return list(ds.path.values)
+    return [p for p in ds.path.values if str(ds.reading.sel(path=p).values) == "paper"]
+
+
 def folding_paths_figure(ds):
     """Elastic beta(theta) against the rigid path (Fig. FoldingPaths (i))."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for n, path in enumerate(ds.path.values):
+    for n, path in enumerate(_paths(ds)):
         th, b, br = (ds[v].sel(path=path) for v in ("theta", "beta", "beta_rigid"))
         flag = _flag(ds, path)
         ax.plot(th, b, "--" if flag else "-", color=_color(n, flag),
@@ -104,7 +112,7 @@ def folding_paths_figure(ds):
 def load_displacement_figure(ds):
     """Folding force per node versus Delta (Fig. FoldingPaths (ii))."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    for n, path in enumerate(ds.path.values):
+    for n, path in enumerate(_paths(ds)):
         flag = _flag(ds, path)
         ax.plot(1e3 * ds.delta.sel(path=path), ds["force"].sel(path=path),
                 "--" if flag else "-", color=_color(n, flag), label=f"{path}{flag}")

@@ -103,7 +103,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
                   supports: str = "edge", perturb: str = "edges_both",
                   probe_deg: float = 1.0, theta0: float = 0.0,
                   beta0: float | None = None,
-                  sheet_bending_factor: float = 1.0) -> FoldingSetup:
+                  sheet_bending_factor: float = 1.0, bar_area: str = "paper",
+                  sheets: str = "elastic") -> FoldingSetup:
     """Mesh ``stack`` and set up the paper's supports and loads (see module doc).
 
     ``theta0`` [rad] > 0 starts from a stress-free, slightly pre-folded rigid state
@@ -113,7 +114,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
     rigid, stress-free state (Special Case 3), so this is an exact start, and a
     beta0 slightly below 90 deg picks the non-penetrating side (Special Case 1).
     ``sheet_bending_factor`` multiplies the sheets' K_B (1: Eq. FBStiffness; a
-    sensitivity check, docs/mechanics.md).
+    sensitivity check, docs/mechanics.md); ``bar_area``, ``sheets``: the readings of
+    :func:`~.mesh.mesh_stack`.
     """
     if beta0 is not None:
         if theta0 != 0.0:
@@ -126,7 +128,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
         if not 0.0 < beta0 < np.pi:
             raise ValueError(f"beta0 = {np.rad2deg(beta0):g} deg must be in (0, 180) deg")
     mesh = mesh_stack(stack, theta0, sheet=sheet, link=link, refine=refine,
-                      check_contact=False, beta=beta0
+                      check_contact=False, beta=beta0, bar_area=bar_area, sheets=sheets,
+                      rigid_factor=RIGID_SHEET_FACTOR_PATHS
                       ).with_sheet_bending_factor(sheet_bending_factor)
     free, load_nodes = folding_supports(mesh, supports)
     bottom = stack.sheets[0]
@@ -156,6 +159,11 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
 # (the steps change beta by < 4 deg on the paths of folding_paths; the runaway E = 0.5 E0
 # path of issue 13 jumped by 58 deg)
 BETA_JUMP = np.deg2rad(20.0)
+# sheets = "rigid" on the folding paths: the sheets' bars and bending hinges x 100 (with
+# the locked-stiffness factor 1e5 the residual cannot fall below ~1e-6 |lam P|, tol 1e-8:
+# round-off of the stiff sheets' internal force; x 100 already cuts the eta = 60 deg
+# deviation from 8.0 to 0.04 deg over the first 14 deg)
+RIGID_SHEET_FACTOR_PATHS = 1e2
 # The corrector's total correction may not exceed the predicted step (solvers.mgdcm
 # max_jump): larger ones landed on the other eta = 90 deg branch after the snap-back
 MAX_JUMP = 1.0
@@ -424,6 +432,14 @@ def _folding_run(name: str, eta: float, e_factor: float, fp: FoldPath, cell: Miu
                       max_miura_misfit=misfit, transition=k_tr, misfit_at_transition=at_tr)
 
 
+def _reading_of(name: str) -> str:
+    """The reading a path name ends with ("eta=60,rigid_sheets"), else "paper"."""
+    from .stiffness import READINGS
+
+    tail = name.rsplit(",", 1)[-1]
+    return tail if tail in READINGS else "paper"
+
+
 def _pad(a: ArrayLike, n: int) -> Array:
     """``a`` padded with NaN to length ``n``."""
     out = np.full(n, np.nan)
@@ -446,7 +462,8 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
     link0 = Material(p.E2, p.nu, p.t)
     n_steps_90 = min(p.n_steps_90, 450) if quick else p.n_steps_90
 
-    def path(eta: float, f: float = 1.0, kb: float = 1.0) -> FoldPath:
+    def path(eta: float, f: float = 1.0, kb: float = 1.0, reading: tuple[str, str] = (
+            "paper", "elastic")) -> FoldPath:
         st = Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t))
         sm = sheet0.scaled(f) if p.E_scaled in ("sheets", "both") else sheet0
         lm = link0.scaled(f) if p.E_scaled in ("links", "both") else link0
@@ -458,13 +475,21 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
                                   perturb=p.perturb, beta0=p.beta0_90)
             return fold_path(setup, n_steps=n_steps_90, lam0=p.lam0_90, theta_max=p.theta_max)
         setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
-                              perturb=p.perturb, theta0=p.theta0, sheet_bending_factor=kb)
+                              perturb=p.perturb, theta0=p.theta0, sheet_bending_factor=kb,
+                              bar_area=reading[0], sheets=reading[1])
         return fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
 
     runs = [(f"eta={np.rad2deg(eta):g}", float(eta), 1.0, path(float(eta))) for eta in p.etas]
     if p.sens_sheet_bending != 1.0:
         runs += [(f"eta={np.rad2deg(eta):g},KB={p.sens_sheet_bending:g}", float(eta), 1.0,
                   path(float(eta), kb=p.sens_sheet_bending))
+                 for eta in p.etas if not _is_double_branch(eta)]
+    if p.readings:  # the eta != 90 deg paths under the other readings (readings table)
+        from .stiffness import READINGS
+
+        runs += [(f"eta={np.rad2deg(eta):g},{name}", float(eta), 1.0,
+                  path(float(eta), reading=rd))
+                 for name, rd in READINGS.items() if rd != ("paper", "elastic")
                  for eta in p.etas if not _is_double_branch(eta)]
     if any(_is_double_branch(e) for e in p.etas):
         for f in (p.E_factors[::2] if quick else p.E_factors):
@@ -494,7 +519,9 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
         coords={"path": [r[0] for r in runs], "step": np.arange(n),
                 "eta": ("path", [np.rad2deg(r[1]) for r in runs], dict(units="deg")),
                 "E_factor": ("path", [r[2] for r in runs],
-                             dict(units="1", long_name="E / E0 of the path"))},
+                             dict(units="1", long_name="E / E0 of the path")),
+                "reading": ("path", [_reading_of(r[0]) for r in runs],
+                            dict(long_name="reading of the bar areas and sheets"))},
     )
     ds["converged"] = ("path", [bool(r[3].path.converged) for r in runs], dict(
         long_name="every increment converged (else the path stops short)"))

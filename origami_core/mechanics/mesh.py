@@ -622,7 +622,7 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
                link: Material = MYLAR, refine: int = 1,
                l_star_over_t: float = L_STAR_OVER_T, check_contact: bool = True,
                beta: float | None = None, bar_area: str = "paper",
-               sheets: str = "elastic") -> StackMesh:
+               sheets: str = "elastic", rigid_factor: float | None = None) -> StackMesh:
     """Mesh ``stack`` with its reference (stress-free) state at fold angle ``theta`` [rad].
 
     Parameters
@@ -640,11 +640,15 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
         and bending hinges (their share of the bars shared with a link triangle
         included) ``RIGID_SHEET_FACTOR`` times stiffer, the creases' K_F unchanged, so
         that only the creases and the links deform (a limit reading, docs/mechanics.md).
+    rigid_factor : that factor for ``sheets = "rigid"`` (default ``RIGID_SHEET_FACTOR``;
+        the nonlinear folding paths need a smaller one, ``folding.RIGID_SHEET_FACTOR_PATHS``).
     """
     r = int(check_count("refine", refine, 1))
     if sheets not in SHEETS:
         raise ValueError(f"sheets = {sheets!r} must be one of {', '.join(SHEETS)}")
-    sheet_k = sheet.scaled(RIGID_SHEET_FACTOR) if sheets == "rigid" else sheet
+    rf = RIGID_SHEET_FACTOR if rigid_factor is None else float(rigid_factor)
+    check_range("rigid_factor", rf, 1.0)
+    sheet_k = sheet.scaled(rf) if sheets == "rigid" else sheet
     st = stack.state(theta, beta, check_contact=check_contact, on_path=False)
     flat = stack.state(0.0, check_contact=False)
     n_links = len(stack.sites)
@@ -662,7 +666,7 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
     sheet_hinges, k_sheet, kind_sheet, crease = _sheet_hinges(X0, tri, edges, stack, sheet,
                                                               l_star_over_t)
     if sheets == "rigid":  # K_B ~ E: the panels' bending hinges stiffened, creases kept
-        k_sheet = np.where(kind_sheet == HINGE_BEND, RIGID_SHEET_FACTOR * k_sheet, k_sheet)
+        k_sheet = np.where(kind_sheet == HINGE_BEND, rf * k_sheet, k_sheet)
     lh = _link_hinges(stack, X0, link_nodes, tri, edges, link, l_star_over_t)
     model = BarHingeModel(
         X0=X0, bars=bars, k_bar=k_bar, hinges=np.concatenate([sheet_hinges, lh.hinges]),

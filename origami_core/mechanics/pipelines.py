@@ -181,6 +181,8 @@ class FoldingPathsParams(AssemblyParams):
     sens_sheet_bending: float = param(10.0, "the eta != 90 deg paths again with the sheets' "
                                       "K_B x this factor (a sensitivity check; 1: skip)",
                                       lo=1.0, hi=1e6)
+    readings: bool = param(True, "the eta != 90 deg paths again under the other readings of "
+                           "the bar areas and sheets (merlin, rigid_sheets, both)")
 
 
 class FoldingPaths(Pipeline):
@@ -238,6 +240,23 @@ class FoldingPaths(Pipeline):
                 "undetermined (flagged or transition-free paths)")
             summary["eta90_flagged_E_factors"] = [f for f in sorted(transitions)
                                                   if transitions[f] is None]
+        from .stiffness import READINGS
+
+        readings = {}  # max |beta - beta_rigid| before locking under each reading
+        for name in READINGS:
+            tag = "" if name == "paper" else f"_{name}"
+            row = {}
+            for e in p.etas:
+                if abs(e - np.pi / 2) > 1e-9:
+                    k = f"eta{np.rad2deg(e):g}{tag}"
+                    ok = summary.get(f"{k}_converged") and not summary.get(f"{k}_left_branch")
+                    # a flagged path gives no deviation (None), its theta range with it
+                    row[f"eta{np.rad2deg(e):g}_max_beta_dev_deg"] = (
+                        summary.get(f"{k}_max_beta_dev_deg") if ok else None)
+                    row[f"eta{np.rad2deg(e):g}_theta_end_deg"] = summary.get(f"{k}_theta_end_deg")
+            if any(v is not None for v in row.values()):
+                readings[name] = row
+        summary["readings"] = readings or None
         figs = {"folding_paths": figures.folding_paths_figure(ds),
                 "load_displacement": figures.load_displacement_figure(ds)}
         return PipelineResult(dataset=ds, summary=summary, figures=figs)

@@ -124,6 +124,17 @@ def test_stiffness_case_quick(tmp_path):
     # nearly rigid sheet panels (sensitivity only): K* rises ~4x (full run 2.36e4 N/m)
     stiff = s["sensitivity"]["sheet_bending_factor=1000"]["K_star_N_per_m"]
     assert 3.0 < stiff / s["K_star_N_per_m"] < 5.0
+    # the readings table: the default row is the headline; rigid sheets reach the paper's
+    # K* magnitude (full run 6.78e4 N/m, eta* 51.6 deg; docs/mechanics.md "Readings")
+    rd = s["readings"]
+    assert set(rd) == {"paper", "merlin", "rigid_sheets", "merlin_rigid_sheets"}
+    assert rd["paper"]["eta_star_deg"] == s["eta_star_deg"]
+    assert rd["paper"]["K_star_N_per_m"] == s["K_star_N_per_m"]
+    assert rd["paper"]["exponent_t"] == s["exponent_t"]
+    assert 6.0e4 < rd["rigid_sheets"]["K_star_N_per_m"] < 7.5e4
+    assert 49.0 < rd["rigid_sheets"]["eta_star_deg"] < 54.0
+    assert rd["merlin"]["K_star_N_per_m"] > s["K_star_N_per_m"]  # stiffer membrane bars
+    assert rd["rigid_sheets"]["exponent_t"] is None  # quick: the default's exponents only
 
 
 def test_folding_paths_case_quick(tmp_path):
@@ -149,3 +160,14 @@ def test_folding_paths_case_quick(tmp_path):
     # the flat-state diagnosis: the Miura field is far above the first buckling load
     assert s["eta60_flat_miura_load_N"] > 3.0 * s["eta60_flat_buckling_N"][0] > 0
     assert s["eta90_flat_miura_load_N"] is None  # rigid velocity undefined at the branch point
+    # step control (issue 13): no runaway; every default-reading path converged on its branch
+    assert s["eta90_transition_trend_with_E"] == "decreasing" and not s["eta90_flagged_E_factors"]
+    for k in ("eta60", "eta120", "eta90", "eta90_E0.5E0", "eta90_E2E0"):
+        assert s[f"{k}_converged"] and not s[f"{k}_left_branch"], k
+    # readings: rigid sheets (x 100 on the paths) fold as the rigid design; merlin bars
+    # alone change little (panel bending, not membrane stretch, sets the 8 deg)
+    rd = s["readings"]
+    assert rd["paper"]["eta60_max_beta_dev_deg"] == s["eta60_max_beta_dev_deg"]
+    assert rd["rigid_sheets"]["eta60_max_beta_dev_deg"] < 0.2
+    assert rd["rigid_sheets"]["eta120_max_beta_dev_deg"] < 0.2
+    assert 5.0 < rd["merlin"]["eta60_max_beta_dev_deg"] < rd["paper"]["eta60_max_beta_dev_deg"]
