@@ -18,7 +18,10 @@ pool (default; its workers die with the sweep) or on a dask.distributed cluster
 
 A sweep holds the lock of its run folder.  Every finished point is written at
 once to ``<run>/points/<index>.json`` (atomically), so an interrupted sweep
-keeps its work and a rerun computes only the missing points.  A point file is
+keeps its work and a rerun computes only the missing points.  Ctrl-C cancels the
+pending points at once, lets running pool points finish within
+:data:`INTERRUPT_GRACE_S` (keeping them), terminates the rest and stops within
+about two seconds (the CLI exits 130).  A point file is
 trusted only if it validates (:func:`load_point`): its index, its parameters,
 numeric values and a finite wall time; otherwise it is recomputed and the log
 names the file.  ``force`` recomputes every point (in a staging folder: the old
@@ -376,9 +379,13 @@ def _compute(case: Case, point_params: list[dict[str, Any]], todo: list[int], qu
                                       imports, yes, pure=False): i for i in todo}
                 from distributed import as_completed
 
-                for fut in as_completed(futs):
-                    yield futs[fut], fut.result()
-                    bar.update()
+                try:
+                    for fut in as_completed(futs):
+                        yield futs[fut], fut.result()
+                        bar.update()
+                except BaseException:  # Ctrl-C or a failed point: drop the queued points
+                    client.cancel(list(futs))
+                    raise
             finally:
                 client.close()
         elif (workers or os.cpu_count() or 1) == 1 or len(todo) <= 1:
@@ -386,23 +393,82 @@ def _compute(case: Case, point_params: list[dict[str, Any]], todo: list[int], qu
                 yield i, _run_point(case.pipeline, point_params[i], quick, imports, yes)
                 bar.update()
         else:
-            with ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(todo)),
-                                     initializer=_die_with_parent,
-                                     initargs=(os.getpid(),)) as pool:
-                pending = {pool.submit(_run_point, case.pipeline, point_params[i], quick,
-                                       imports, yes): i for i in todo}
-                try:
-                    while pending:
-                        finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                        for fut in finished:
-                            yield pending.pop(fut), fut.result()
-                            bar.update()
-                except BaseException:
-                    for fut in pending:
-                        fut.cancel()
-                    raise
+            yield from _pool_points(case, point_params, todo, quick, imports, yes, workers, bar)
     finally:
         bar.close()
+
+
+#: On Ctrl-C, a running pool point gets this long to finish before its worker is killed.
+INTERRUPT_GRACE_S = 0.75
+
+
+def _ignore_sigint_and_die_with_parent(parent: int) -> None:
+    """Pool worker initializer: Ctrl-C is the sweep's to handle (a terminal sends SIGINT to
+    the whole process group; a worker that raised KeyboardInterrupt would break the pool),
+    and the worker dies with the sweep (:func:`_die_with_parent`)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent)
+
+
+def _pool_points(case: Case, point_params: list[dict[str, Any]], todo: list[int], quick: bool,
+                 imports: tuple[str, ...], yes: bool, workers: int | None, bar: Any):
+    """Yield (index, values) of the ``todo`` points from a local process pool.
+
+    Ctrl-C (KeyboardInterrupt in the sweep process) stops the sweep within about two
+    seconds: the points that finish within :data:`INTERRUPT_GRACE_S` are yielded (so the
+    caller keeps them), then the workers are terminated, which fails every other point
+    at once (the pool is broken on purpose: cancelling the queued futures first races
+    with the pool's own clean-up in Python 3.11), and the interrupt is re-raised.
+    A failed point terminates the other workers the same way.
+    """
+    pool = ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(todo)),
+                               initializer=_ignore_sigint_and_die_with_parent,
+                               initargs=(os.getpid(),))
+    pending: dict[Any, int] = {}
+    try:
+        for i in todo:
+            pending[pool.submit(_run_point, case.pipeline, point_params[i], quick, imports,
+                                yes)] = i
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                i = pending.pop(fut)
+                yield i, fut.result()
+                bar.update()
+    except KeyboardInterrupt:
+        log.warning("sweep %s interrupted: keeping the points that finish within %.2g s, "
+                    "stopping the other %d", case.name, INTERRUPT_GRACE_S, len(pending))
+        kept: list[tuple[int, dict[str, Any]]] = []
+        deadline = time.monotonic() + INTERRUPT_GRACE_S
+        while pending and (left := deadline - time.monotonic()) > 0:
+            finished, _ = wait(pending, timeout=left, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                i = pending.pop(fut)
+                if fut.exception() is None:
+                    kept.append((i, fut.result()))
+        _terminate_workers(pool)
+        for i, values in kept:
+            yield i, values
+            bar.update()
+        raise
+    finally:
+        if pending:  # interrupted, a failed point or a closed consumer: stop the rest now
+            _terminate_workers(pool)
+        pool.shutdown(wait=not pending)
+
+
+def _terminate_workers(pool: ProcessPoolExecutor) -> None:
+    """Kill the pool's worker processes (those still running a point) and reap them."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    deadline = time.monotonic() + 0.5
+    for proc in procs:
+        proc.join(max(0.0, deadline - time.monotonic()))
+        if proc.is_alive():
+            proc.kill()
+            proc.join(0.1)
 
 
 def _assemble(rows: list[dict[str, Any]], keys: list[str], grid: dict[str, list],

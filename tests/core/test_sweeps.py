@@ -292,3 +292,42 @@ def _alive(pid: int) -> bool:
     except (OSError, IndexError):
         return False
     return state != "Z"
+
+
+def test_ctrl_c_stops_a_pool_sweep_within_2_s_and_keeps_finished_points(tmp_path):
+    """SIGINT to the CLI during a pool sweep: exit 130 within 2 s, every finished point
+    kept (valid point files), no worker left running.  The first 6 points take 0.1 s, the
+    other 12 take 30 s: the running 30 s points are terminated, not waited for."""
+    from origami_core.sweeps import load_point
+
+    case = _case(tmp_path, "delay = [0.1, 30.0]\nx = [0, 1, 2, 3, 4, 5]")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "origami_core.cli", "run", str(case.path), "--out",
+         str(tmp_path / "runs"), "--workers", "2", "--quiet", "--import-pipeline", SPEC],
+        cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+    points = tmp_path / "runs" / "sw" / "points"
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(points.glob("*.json"))) < 6:
+        time.sleep(0.02)
+    time.sleep(0.3)  # both workers are now inside 30 s points
+    children = _children(proc.pid)
+    assert len(children) >= 2, "the sweep started no pool workers"
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    elapsed = time.monotonic() - t0
+    assert proc.returncode == 130, err
+    assert elapsed < 2.0, f"exited {elapsed:.2f} s after SIGINT"
+    assert "interrupted" in err
+    files = sorted(points.glob("*.json"), key=lambda f: int(f.stem))
+    assert [int(f.stem) for f in files] == list(range(6))
+    for f in files:  # every kept point is a complete, valid point file
+        i = int(f.stem)
+        values = load_point(f, i, {"delay": 0.1, "x": i})
+        assert values is not None and values["y"] == i**2
+    time.sleep(0.3)
+    assert not [c for c in children if _alive(c)], "a pool worker outlived the sweep"
