@@ -313,6 +313,7 @@ class CloakDesignSearch(Pipeline):
             starts = {o: _best([rows[i] for i in todo], o) for o in OBJECTIVES}
             if any(s is None for s in starts.values()):
                 raise ValueError("no design of the grid could be built or solved")
+            ctx.stage(f"Nelder-Mead refinement of {', '.join(OBJECTIVES)}")
             futures = {o: pool.submit(_refine, (p, o, starts[o], h_min, ctx.quick))
                        for o in OBJECTIVES if p.refine_evaluations > 0}
             refined = {o: f.result() for o, f in futures.items()}

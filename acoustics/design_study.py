@@ -206,6 +206,7 @@ class CloakDesignStudy(Pipeline):
         cands = _candidates(p)[: 2 if ctx.quick else None]
 
         def ev(label, **kw):
+            ctx.stage(label)
             try:
                 return evaluate_design(p, lay, opts, p.model, cache=cache, **kw)
             except ValueError as exc:  # a design the Stack or the scene rejects: say so

@@ -1,4 +1,4 @@
-"""Command line: ``spaced-origami run|list|export|reproduce|bench``.
+"""Command line: ``spaced-origami run|list|show|export|reproduce|bench``.
 
 Bad input (a case file error, an out-of-range value, an existing or locked run
 directory, an output folder that cannot be written) prints one line on stderr
@@ -27,8 +27,69 @@ EXIT_CODES = """exit status:
   130  interrupted (Ctrl-C)"""
 
 
+#: Where the example cases live next to the installed package (a source or editable
+#: install: the repository's ``cases/``).
+PACKAGE_CASES = Path(__file__).resolve().parents[1] / "cases"
+
+
+def _case_dirs() -> list[Path]:
+    """The folders searched for case files, in order: ``./cases``, the package's cases."""
+    dirs = [Path.cwd() / "cases", PACKAGE_CASES]
+    return [d for i, d in enumerate(dirs) if d not in dirs[:i]]
+
+
 def _cases_dir() -> Path:
-    return Path.cwd() / "cases"
+    """The first existing folder of :func:`_case_dirs`; a :class:`CaseError` naming every
+    folder looked in when there is none."""
+    for d in _case_dirs():
+        if d.is_dir():
+            return d
+    raise CaseError("no cases folder found; looked in " + ", ".join(map(str, _case_dirs()))
+                    + " (pass --cases FOLDER)")
+
+
+def _resolve_case(arg: str) -> Path:
+    """A case argument as given, or a bare case name (``basic_assembly``) looked up in the
+    cases folders."""
+    path = Path(arg)
+    if path.exists() or path.suffix == ".toml" or len(path.parts) > 1:
+        return path
+    for d in _case_dirs():
+        if (d / f"{arg}.toml").is_file():
+            return d / f"{arg}.toml"
+    return path
+
+
+#: Summary keys never printed as headline numbers (bookkeeping, not results).
+_NOT_HEADLINE = ("wall", "time", "quick")
+MAX_HEADLINE = 8
+
+
+def headline(summary: dict) -> list[tuple[str, float | int]]:
+    """The summary's main numbers: numeric scalars in the pipeline's order (booleans,
+    timings and bookkeeping left out), at most :data:`MAX_HEADLINE`."""
+    out = []
+    for key, value in summary.items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            continue
+        if any(word in key for word in _NOT_HEADLINE) or key in ("sweep_points",):
+            continue
+        out.append((key, value))
+        if len(out) == MAX_HEADLINE:
+            break
+    return out
+
+
+def _print_headline(run_dir: Path, elapsed: float) -> None:
+    import json
+
+    try:
+        summary = json.loads((run_dir / "summary.json").read_text())
+    except (OSError, ValueError):
+        summary = {}
+    for key, value in headline(summary):
+        print(f"  {key:<34} {value:.6g}" if isinstance(value, float) else f"  {key:<34} {value}")
+    print(f"  {'elapsed (wall, s)':<34} {elapsed:.1f}")
 
 
 def _import_pipelines(args: argparse.Namespace) -> None:
@@ -42,8 +103,11 @@ def _params_text(case: Case, limit: int = 300) -> str:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    import time
+
+    t0 = time.perf_counter()
     _import_pipelines(args)
-    case = load_case(args.case)
+    case = load_case(_resolve_case(args.case))
     try:
         if case.sweep:
             from .sweeps import run_sweep
@@ -58,6 +122,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise ConvergenceError(f"case '{case.name}' ({case.pipeline}; {_params_text(case)}) "
                                f"did not converge: {_one_line(exc)}") from exc
     print(out)
+    _print_headline(Path(out), time.perf_counter() - t0)
     return 0
 
 
@@ -67,13 +132,90 @@ def cmd_list(args: argparse.Namespace) -> int:
         desc = f"unavailable ({cls})" if isinstance(cls, Exception) else cls.description
         print(f"  {name:<20} {desc}")
     folder = Path(args.cases) if args.cases else _cases_dir()
-    print(f"cases ({folder}):")
+    if not folder.is_dir():
+        raise CaseError(f"--cases {folder} is not a folder")
+    print(f"cases ({folder}; run one by its path or its name, e.g. "
+          f"`spaced-origami run basic_assembly`; your own case files can live anywhere):")
     for path in sorted(folder.glob("*.toml")):
         try:
             case = load_case(path)
             print(f"  {path.name:<28} [{case.pipeline}] {case.description}")
         except CaseError as exc:
             print(f"  {path.name:<28} invalid: {exc}")
+    return 0
+
+
+def _range_text(meta: dict, tp: object) -> str:
+    """The allowed values of a parameter as text: an interval or the choices."""
+    if meta.get("choices") is not None:
+        return "one of " + ", ".join(map(str, meta["choices"]))
+    lo, hi = meta.get("lo"), meta.get("hi")
+    if lo is None and hi is None:
+        return "any" if tp in (str, bool) else "finite"
+    left = "(" if meta.get("lo_open") or lo is None else "["
+    right = ")" if meta.get("hi_open") or hi is None else "]"
+    low = "-inf" if lo is None else f"{lo:g}"
+    high = "inf" if hi is None else f"{hi:g}"
+    return f"{left}{low}, {high}{right}"
+
+
+def _default_text(f: object, angle: bool) -> str:
+    import dataclasses
+    import math
+
+    default = f.default  # type: ignore[attr-defined]
+    if default is dataclasses.MISSING:
+        return "(required)"
+    if angle:
+        conv = [math.degrees(v) for v in default] if isinstance(default, tuple) \
+            else math.degrees(default)
+        default = conv
+    if isinstance(default, float):
+        return f"{default:.6g}"
+    if isinstance(default, tuple | list):
+        items = [f"{v:.6g}" if isinstance(v, float) else str(v) for v in default]
+        text = "[" + ", ".join(items) + "]"
+        return text if len(text) <= 40 else text[:37] + "...]"
+    return repr(default) if isinstance(default, str) else str(default)
+
+
+def parameter_rows(pipe_cls: type) -> list[dict[str, str]]:
+    """One row per case-file key of a pipeline's Params: key, unit, default, range, doc.
+
+    Angles are shown as their ``*_deg`` keys in degrees; a number without a unit is
+    dimensionless ("1"); strings and switches have the unit "-".
+    """
+    from .cases import _type_hints, case_keys
+
+    hints = _type_hints(pipe_cls.Params)
+    rows = []
+    for key, f in case_keys(pipe_cls.Params).items():
+        meta = dict(f.metadata)
+        tp = hints.get(f.name)
+        angle = bool(meta.get("angle"))
+        numeric = "float" in str(tp) or "int" in str(tp)
+        unit = "deg" if angle else (meta.get("unit") or ("1" if numeric and tp is not bool
+                                                           else "-"))
+        lo_hi = _range_text(meta, tp)
+        rows.append(dict(key=key, unit=unit, default=_default_text(f, angle), range=lo_hi,
+                         doc=meta.get("doc") or ""))
+    return rows
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    _import_pipelines(args)
+    pipe = get_pipeline(args.pipeline)
+    cls = type(pipe)
+    print(f"pipeline {cls.name}: {cls.description}")
+    print(f"[params] of a case file with pipeline = \"{cls.name}\" (SI units; angles as "
+          "*_deg keys in degrees):")
+    rows = parameter_rows(cls)
+    head = dict(key="key", unit="unit", default="default", range="allowed", doc="meaning")
+    width = {c: max(len(r[c]) for r in [head, *rows]) for c in ("key", "unit", "default",
+                                                                  "range")}
+    for r in [head, *rows]:
+        print("  " + "  ".join(r[c].ljust(width[c]) for c in ("key", "unit", "default",
+                                                              "range")) + "  " + r["doc"])
     return 0
 
 
@@ -84,7 +226,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from .export import write_fold, write_vtk
 
     _import_pipelines(args)
-    case = load_case(args.case)
+    case = load_case(_resolve_case(args.case))
     pipe = get_pipeline(case.pipeline)
     if not hasattr(pipe, "stack"):
         raise CaseError(f"pipeline '{case.pipeline}' has no stack geometry to export")
@@ -134,11 +276,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="run a case file (or its [sweep])", parents=[imp],
                        epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    r.add_argument("case", help="path to a cases/*.toml file")
+    r.add_argument("case", help="a case file (path), or the name of an example case "
+                                "(e.g. basic_assembly; see `spaced-origami list`)")
     r.add_argument("--out", default="runs", help="output folder (default: runs)")
     r.add_argument("--force", action="store_true", help="overwrite an existing run")
     r.add_argument("--quick", action="store_true", help="coarse settings (tests, smoke runs)")
-    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--quiet", action="store_true",
+                   help="no progress bar (stages of a run, points of a sweep)")
     r.add_argument("--scheduler", default=None,
                    help="dask scheduler address tcp://host:port (or tls://, with the "
                         "dask security configured)")
@@ -148,8 +292,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=cmd_run)
 
     ls = sub.add_parser("list", help="list pipelines and cases")
-    ls.add_argument("--cases", default=None, help="folder of case files (default: ./cases)")
+    ls.add_argument("--cases", default=None,
+                    help="folder of case files (default: ./cases, else the package's cases)")
     ls.set_defaults(func=cmd_list)
+
+    sh = sub.add_parser("show", help="a pipeline's parameters: unit, default, range, meaning",
+                        parents=[imp])
+    sh.add_argument("pipeline", help="a pipeline name (see `spaced-origami list`)")
+    sh.set_defaults(func=cmd_show)
 
     ex = sub.add_parser("export", help="export the case's stack geometry (FOLD or VTK)",
                         parents=[imp])

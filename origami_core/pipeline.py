@@ -28,18 +28,62 @@ from typing import TYPE_CHECKING, Any, ClassVar
 if TYPE_CHECKING:  # the contract names the Stack type; importing it here would be circular
     from .stack import Stack
 
-__all__ = ["Pipeline", "RunContext", "PipelineResult"]
+__all__ = ["Pipeline", "RunContext", "PipelineResult", "STAGE_BAR_DELAY_S"]
+
+#: A run's stage bar appears only once the run has taken this long (seconds).
+STAGE_BAR_DELAY_S = 2.0
 
 
 @dataclass
 class RunContext:
-    """How a pipeline should run: quick settings for tests, progress bars, where to write."""
+    """How a pipeline should run: quick settings for tests, progress bars, where to write.
+
+    A pipeline marks its stages with :meth:`stage` (cheap; nothing shows for a run
+    that ends within :data:`STAGE_BAR_DELAY_S`)::
+
+        ctx.stage("folding paths", total=4)   # first call: how many stages there are
+        ...
+        ctx.stage("figures")
+    """
 
     quick: bool = False
     progress: bool = True
     out_dir: Path | None = None
     figures: bool = True  # False inside sweeps: a pipeline may skip building figures
     yes: bool = False  # --yes: run past the size guards (e.g. the acoustic mesh estimate)
+    label: str = ""  # the bar's prefix (the case name)
+    _bar: Any = field(default=None, init=False, repr=False, compare=False)
+
+    def stage(self, name: str, total: int | None = None) -> None:
+        """Start stage ``name``: the previous one counts as done on a tqdm bar on stderr
+        (off when ``progress`` is False; shown only once the run has taken
+        :data:`STAGE_BAR_DELAY_S`).  ``total`` (number of stages) may be given on any
+        call; it fixes the bar's length."""
+        if not self.progress:
+            return
+        if self._bar is None:
+            import sys
+
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, desc=self.label or "run", unit="stage",
+                             file=sys.stderr, delay=STAGE_BAR_DELAY_S, leave=False,
+                             bar_format="{desc}: {n_fmt}/{total_fmt} stages done |{bar}| "
+                                        "{elapsed}{postfix}")
+        else:
+            self._bar.update()
+            if total is not None:
+                self._bar.total = total
+            if self._bar.total is not None and self._bar.n >= self._bar.total:
+                self._bar.total = self._bar.n + 1  # a stage the count left out (outputs)
+        self._bar.set_postfix_str(name)
+
+    def close(self) -> None:
+        """Finish the stage bar (the runner calls it after ``run``)."""
+        if self._bar is not None:
+            self._bar.update()
+            self._bar.close()
+            self._bar = None
 
 
 @dataclass

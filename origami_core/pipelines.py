@@ -129,16 +129,19 @@ class Kinematics(Pipeline):
         if ctx.quick:
             n_eta, n_d, n_gamma = min(n_eta, 37), min(n_d, 12), min(n_gamma, 10)
 
+        ctx.stage("rigid folding paths", total=4)
         theta = np.linspace(0, np.pi / 2, p.n_theta)
         eta_p = np.asarray(p.eta_paths)
         beta = sway_angle(cell, link_grid(eta_p[:, None]), theta[None, :])
         lock_p = locking_angle_grid(cell, eta_p, p.d)
 
+        ctx.stage("classification and packing maps")
         eta = np.linspace(0, np.pi, n_eta)
         d_over_a = np.linspace(p.d_over_a_max / n_d, p.d_over_a_max, n_d)
         lock_map = locking_angle_grid(cell, eta[:, None], d_over_a[None, :] * p.a)
         pr_map, reach = packing_ratio_grid(cell, eta[:, None], d_over_a[None, :] * p.a,
                                            m=p.block_m, n=p.block_n, n_layers=p.block_layers)
+        ctx.stage("eta-gamma design space")
         gam = np.linspace(np.deg2rad(2), np.deg2rad(88), n_gamma)
         ff, frac = zip(*(design_fraction(p.a, p.b, gam, eta, r * p.a)
                          for r in p.design_d_ratios), strict=True)
@@ -214,6 +217,7 @@ class Kinematics(Pipeline):
                for r, f in zip(p.design_d_ratios, frac, strict=True)},
             **ranged,
         }
+        ctx.stage("figures")
         figs = {
             "beta_vs_theta": figures.beta_theta_figure(ds),
             "classification_map": figures.classification_map_figure(ds),

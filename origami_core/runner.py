@@ -347,12 +347,23 @@ def _run_locked(case: Case, pipe: Any, params: Any, run_dir: Path, *, quick: boo
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     t0 = time.perf_counter()
-    ctx = RunContext(quick=quick, progress=progress, out_dir=run_dir, yes=yes)
-    result = pipe.run(params, ctx)
-    wall = time.perf_counter() - t0
+    ctx = RunContext(quick=quick, progress=progress, out_dir=run_dir, yes=yes, label=case.name)
+    try:
+        result = pipe.run(params, ctx)
+        wall = time.perf_counter() - t0
+        ctx.stage("writing outputs")
+        _write_run(case, params, result, run_dir, wall, quick)
+    finally:
+        ctx.close()
+    log.info("wrote %s in %.2f s", run_dir, wall)
+
+
+def _write_run(case: Case, params: Any, result: PipelineResult, run_dir: Path, wall: float,
+               quick: bool) -> None:
+    import matplotlib.pyplot as plt
+
     ds = result.dataset
     ds.attrs.update(
         case=case.name,
@@ -375,7 +386,6 @@ def _run_locked(case: Case, pipe: Any, params: Any, run_dir: Path, *, quick: boo
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    log.info("wrote %s in %.2f s", run_dir, wall)
 
 
 def write_figures(folder: Path, figures: dict[str, Any], plt: Any) -> None:

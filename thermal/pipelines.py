@@ -176,6 +176,7 @@ class HeatShield(Pipeline):
         names = ["deployed", "swayed"]
 
         # 1. the paper's formula, N and n read from the states
+        ctx.stage("paper formula and coupled solves", total=4)
         R_paper = paper_states(states, p.paper_setup(), emissivity=p.emissivity,
                                conductivity=p.conductivity)[:, 0]
         # 2. the same physics as a coupled per-layer solve (must equal 1.)
@@ -184,6 +185,7 @@ class HeatShield(Pipeline):
         setup = p.setup()
         coupled = solve_states(states, setup)
         # 4. finite plates: view factor from the layer geometry, rim losses to space
+        ctx.stage("view factors and finite plates")
         rays = min(p.mc_rays, 20_000) if ctx.quick else p.mc_rays
         vf = {m: plate_view_factor(deployed, m, rays) for m in ("disc", "edge")}
         vf_mc, vf_se = deployed.view_factor_mc(n_rays=rays)
@@ -197,6 +199,7 @@ class HeatShield(Pipeline):
                                                    emissivity_outer=p.emissivity_outer),
                                    view_factors=[F_used, F_used])
         # 6. link share vs n (Eq. Thermal_R; independent of N) and contact sweep
+        ctx.stage("link share and contact sweep")
         marks = np.array([3, 12, 48])
         pkw = dict(T_hot=p.T_hot, T_cold=p.T_cold, area=deployed.area,
                    link_length=deployed.link_length, link_width=deployed.link_width,
@@ -309,6 +312,7 @@ class HeatShield(Pipeline):
             "T_layers_deployed_coupled_K": coupled.T[0, 0].tolist(),
             "newton_iterations_max": ds.attrs["newton_iterations_max"],
         }
+        ctx.stage("figures")
         figs = {
             "layer_temperatures": figures.layer_temperatures_figure(ds),
             "contact_conductance": figures.contact_conductance_figure(ds, R_paper, R_h_merged),
@@ -341,6 +345,7 @@ class HeatShieldTrade(Pipeline):
         design = TradeDesign(nx=p.nx, ny=p.ny, gamma=p.gamma, area=p.area,
                              link_length=p.link_length, link_width=p.link_width,
                              link_thickness=p.link_thickness)
+        ctx.stage("trade study", total=2)
         ds = trade_study(p.setup(), design=design, N_values=N_values, n_values=n_values,
                          sway_design=p.sway_design, paper_emissivity=p.emissivity,
                          paper_conductivity=p.conductivity, paper_sigma=p.sigma)
@@ -383,6 +388,7 @@ class HeatShieldTrade(Pipeline):
             summary["R_sway_same_N_max_rel_spread"] = max(spread)
         ds.attrs["compute_time_s"] = time.perf_counter() - t0
         ds.attrs["link_density_kg_per_m3"] = ALUMINIUM_DENSITY
+        ctx.stage("figures")
         figs = {
             "R_vs_N": figures.R_vs_N_figure(ds),
             "R_vs_n": figures.R_vs_n_figure(ds),

@@ -87,6 +87,7 @@ class Stiffness(Pipeline):
         from . import figures
         from .stiffness import ENERGY_GROUPS, stiffness_study
 
+        ctx.stage("locked-state stiffness study", total=2)
         st = stiffness_study(p, quick=ctx.quick)
         ds, eta, K, eta_star, K_star = st.dataset, st.eta, st.K, st.eta_star, st.K_star
         Kxy_all, reach, sens_rows = st.K_xy_all, st.reachable, st.sensitivity
@@ -138,6 +139,7 @@ class Stiffness(Pipeline):
             "readings": st.readings or None,
             "wall_s_pipeline": st.wall_s,
         }
+        ctx.stage("figures")
         figs = {
             "stiffness_vs_eta": figures.stiffness_vs_eta_figure(ds, eta_star, K_star),
             "polar_stiffness": figures.polar_stiffness_figure(ds, eta_star),
@@ -198,6 +200,7 @@ class FoldingPaths(Pipeline):
         from . import figures
         from .folding import folding_paths_study
 
+        ctx.stage("elastic folding paths", total=2)
         st = folding_paths_study(p, quick=ctx.quick)
         ds = st.dataset
         summary: dict = {"wall_s_pipeline": st.wall_s}
@@ -257,6 +260,7 @@ class FoldingPaths(Pipeline):
             if any(v is not None for v in row.values()):
                 readings[name] = row
         summary["readings"] = readings or None
+        ctx.stage("figures")
         figs = {"folding_paths": figures.folding_paths_figure(ds),
                 "load_displacement": figures.load_displacement_figure(ds)}
         return PipelineResult(dataset=ds, summary=summary, figures=figs)

@@ -51,6 +51,13 @@ def test_run_writes_outputs_and_protects_them(tmp_path, capsys):
     assert {p.name for p in (run / "figures").iterdir()} >= {
         "beta_vs_theta.png", "classification_map.png", "packing_ratio_map.png",
         "design_space.png"}
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == str(run)  # the path first, then the headline numbers and the time
+    printed = {line.split()[0]: line.split()[-1] for line in out[1:]}
+    assert float(printed["locking_angle_deg"]) == pytest.approx(summary["locking_angle_deg"],
+                                                                rel=1e-5)
+    assert "n_links" in printed and "elapsed" in printed and len(out) <= 1 + 8 + 1
+    assert not any("wall" in k or "time" in k for k in printed)
     before = (run / "summary.json").stat().st_mtime_ns
     assert main(["run", str(CASE), "--out", str(tmp_path), "--quick"]) == 2
     assert "--force" in capsys.readouterr().err
@@ -75,3 +82,57 @@ def test_list_and_export(tmp_path, capsys, monkeypatch):
     mesh = meshio.read(vtk)
     assert mesh.points.shape == (56, 3) and mesh.cells[0].data.shape == (20, 4)
     assert main(["export", str(CASE), "--format", "vtk", "-o", str(vtk)]) == 2
+
+
+def test_show_lists_every_parameter_of_every_pipeline_with_a_unit(capsys):
+    """`show PIPELINE`: one row per case-file key of its Params (angles as *_deg) with a
+    unit, the default, the allowed range and the meaning."""
+    from origami_core.cases import case_keys
+    from origami_core.cli import parameter_rows
+    from origami_core.runner import pipelines
+
+    found = {n: c for n, c in pipelines().items() if not isinstance(c, Exception)}
+    assert len(found) >= 10
+    for name, cls in found.items():
+        assert main(["show", name]) == 0
+        lines = capsys.readouterr().out.splitlines()
+        header = next(i for i, line in enumerate(lines) if line.split()[:2] == ["key", "unit"])
+        table = {line.split()[0]: line.split()[1] for line in lines[header + 1:]}
+        keys = case_keys(cls.Params)
+        assert set(table) == set(keys), name
+        rows = {r["key"]: r for r in parameter_rows(cls)}
+        for key, f in keys.items():
+            assert table[key] == rows[key]["unit"] != "", (name, key)
+            if f.metadata.get("angle"):
+                assert table[key] == "deg" and key.endswith("_deg")
+            elif f.metadata.get("unit"):
+                assert table[key] == f.metadata["unit"]
+            assert rows[key]["range"] and rows[key]["default"], (name, key)
+    assert main(["show", "kinematic"]) == 2
+    assert "did you mean 'kinematics'" in capsys.readouterr().err
+
+
+def test_show_default_and_range_in_case_units(capsys):
+    assert main(["show", "kinematics"]) == 0
+    row = next(line for line in capsys.readouterr().out.splitlines()
+               if line.split()[:1] == ["gamma_deg"])
+    assert row.split()[1:4] == ["deg", "60", "(0,"] and "sector angle" in row
+
+
+def test_list_and_run_by_name_from_another_folder(tmp_path, capsys, monkeypatch):
+    """Outside the repository `list` finds the package's example cases, and `run NAME`
+    runs one of them; with no cases folder anywhere it says where it looked."""
+    from origami_core import cli
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "basic_assembly.toml" in out and str(cli.PACKAGE_CASES) in out
+    assert main(["show", "heat_shield"]) == 0
+    capsys.readouterr()
+    assert main(["export", "basic_assembly", "-o", str(tmp_path / "b.fold")]) == 0
+    assert (tmp_path / "b.fold").is_file()
+    monkeypatch.setattr(cli, "PACKAGE_CASES", tmp_path / "nowhere")
+    assert main(["list"]) == 2
+    err = capsys.readouterr().err
+    assert "no cases folder found; looked in" in err and str(tmp_path / "cases") in err
