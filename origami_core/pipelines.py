@@ -50,19 +50,24 @@ def design_fraction(a: float, b: float, gamma: np.ndarray, eta: np.ndarray, d: f
     return ff, ff.mean()
 
 
-def flat_foldable_lower_edge(cell: MiuraCell, d: float, tol: float = 1e-10) -> float:
-    """Smallest eta [rad] in (0, pi/2) that is flat-foldable, by bisection on the
-    classification (the boundary of the paper's blue cluster, Fig. Kinematics)."""
+def flat_foldable_lower_edge(cell: MiuraCell, d: float, tol: float = 1e-10,
+                             points: int = 33) -> float:
+    """Smallest eta [rad] in (0, pi/2) that is flat-foldable: the boundary of the paper's
+    blue cluster (Fig. Kinematics), to ``tol``.
+
+    Each round classifies ``points`` etas of the bracket in one vectorised call and keeps
+    the interval where the classification flips (a (points - 1)-section search: 7 calls
+    instead of 34 bisection steps).
+    """
     lo, hi = 1e-9, np.pi / 2 - 1e-9  # lo self-locking, hi flat-foldable (eta -> 90 deg)
     if locking_angle_grid(cell, lo, d) >= np.pi / 2:
         return 0.0
     while hi - lo > tol:
-        mid = 0.5 * (lo + hi)
-        if locking_angle_grid(cell, mid, d) >= np.pi / 2:
-            hi = mid
-        else:
-            lo = mid
-    return hi
+        eta = np.linspace(lo, hi, points)
+        flat = locking_angle_grid(cell, eta[1:-1], d) >= np.pi / 2
+        k = int(np.argmax(flat)) if flat.any() else points - 2  # first flat-foldable inner
+        lo, hi = eta[k], eta[k + 1]
+    return float(hi)
 
 
 _GRID_KEYS = ("a", "b", "gamma_deg", "eta_deg", "d")
