@@ -138,6 +138,7 @@ class Kinematics(Pipeline):
         theta = np.linspace(0, np.pi / 2, p.n_theta)
         eta_p = np.asarray(p.eta_paths)
         beta = sway_angle(cell, link_grid(eta_p[:, None]), theta[None, :])
+        beta_case = sway_angle(cell, link_grid(np.array([[p.eta]])), theta[None, :])[0]
         lock_p = locking_angle_grid(cell, eta_p, p.d)
 
         ctx.stage("classification and packing maps")
@@ -208,6 +209,14 @@ class Kinematics(Pipeline):
                    "block": f"{p.block_m} x {p.block_n} x {p.block_layers}",
                    "solver": "closed form (Eq. GeneralSolution) + contact bisection"},
         )
+        ds["beta_case"] = ("theta", deg(beta_case),
+                           {"units": "deg", "long_name": "link rotation angle beta of the "
+                            "case's design (eta_deg, d)"})
+        # the case's own design point, marked on every figure
+        ds.attrs.update(case=ctx.label, design_eta_deg=float(deg(p.eta)),
+                        design_d_over_a=float(p.d / p.a),
+                        design_locking_angle_deg=float(deg(cls.locking_angle)),
+                        design_packing_ratio=float(pr_case))
         ds.attrs["compute_time_s"] = time.perf_counter() - t0
         summary = {
             "classification": cls.kind,
