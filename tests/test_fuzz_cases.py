@@ -36,8 +36,8 @@ VALUES: list[Any] = [0, -1, -1e9, 1e308, math.nan, math.inf, -math.inf, "abc", [
                      0.5, 2]
 HOSTILE = ("=nan", "=inf", "=-inf", "=1e+308")  # labels of values no parameter may accept
 CHEAP = ("kinematics", "heat_shield", "heat_shield_trade")
-CLI_DEADLINE_S = 10.0
-RUN_DEADLINE_S = 30.0
+CLI_DEADLINE_S = 8.0
+RUN_DEADLINE_S = 15.0
 
 
 def _toml_value(v: Any) -> str:

@@ -20,10 +20,9 @@ BASELINE = ROOT / "tests" / "data" / "reproduce_baseline.json"
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduce")
-    path = reproduce(out=out, quick=True, progress=False, cases_dir=ROOT / "cases")
-    return path, json.loads((out / "claims.json").read_text())
+def report(quick_runs):
+    """The session's quick reproduction (tests/conftest.py), run once for every test."""
+    return quick_runs.report, quick_runs.data
 
 
 def test_every_case_runs(report):

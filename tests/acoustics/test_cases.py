@@ -7,22 +7,22 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from origami_core.runner import run_case
 from tests.vocabulary import check_vocabulary
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
 
-def _run(name, tmp_path):
-    out = run_case(CASES / f"{name}.toml", out=tmp_path, quick=True, progress=False)
+def _run(name, quick_runs):
+    """The case's quick run from the session's reproduction (tests/conftest.py)."""
+    out = quick_runs.run_dir(name)
     summary = json.loads((out / "summary.json").read_text())
     ds = xr.open_dataset(out / "result.nc", engine="h5netcdf")
     return out, summary, ds
 
 
 @pytest.fixture(scope="module")
-def cloak(tmp_path_factory):
-    return _run("acoustic_cloak", tmp_path_factory.mktemp("cloak"))
+def cloak(quick_runs):
+    return _run("acoustic_cloak", quick_runs)
 
 
 def test_acoustic_cloak_headlines(cloak):
@@ -52,8 +52,8 @@ def test_acoustic_cloak_headlines(cloak):
     assert s["residual_impedance"] < 1e-10
 
 
-def test_cloak_bandwidth(tmp_path, cloak):
-    _, s, ds = _run("cloak_bandwidth", tmp_path)
+def test_cloak_bandwidth(quick_runs, cloak):
+    _, s, ds = _run("cloak_bandwidth", quick_runs)
     assert ds.ratio.dims == ("frequency", "incidence")
     check_vocabulary(ds)  # incidence in deg, like every angle coordinate
     assert np.isclose(ds.incidence.values, 45.0).any() and ds.incidence.attrs["units"] == "deg"
@@ -67,8 +67,8 @@ def test_cloak_bandwidth(tmp_path, cloak):
     assert s["s_cloak_one_solve"] == pytest.approx(s["s_cloak_at_f0"], rel=1e-5)
 
 
-def test_cloak_deployment(tmp_path):
-    _, s, ds = _run("cloak_deployment", tmp_path)
+def test_cloak_deployment(quick_runs):
+    _, s, ds = _run("cloak_deployment", quick_runs)
     assert s["n_invalid"] == 0
     r = s["ratio"]
     assert s["theta_deg"][0] == 0.0 and s["theta_deg"][-1] == pytest.approx(85.0)

@@ -13,15 +13,14 @@ import xarray as xr
 
 from acoustics import solve_frequency
 from acoustics.cloak import CloakSpec, SceneLayout, cloak_scene, derive_design, object_scene
-from origami_core.runner import run_case
 from tests.pins import pin
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "cloak_design.toml"
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    out = run_case(CASE, out=tmp_path_factory.mktemp("design"), quick=True, progress=False)
+def study(quick_runs):
+    out = quick_runs.run_dir(CASE.stem)  # the session's quick run (tests/conftest.py)
     summary = json.loads((out / "summary.json").read_text())
     ds = xr.open_dataset(out / "result.nc", engine="h5netcdf")
     return out, summary, ds
@@ -104,8 +103,8 @@ SEARCH = CASE.parent / "cloak_design_search.toml"
 
 
 @pytest.fixture(scope="module")
-def search(tmp_path_factory):
-    out = run_case(SEARCH, out=tmp_path_factory.mktemp("search"), quick=True, progress=False)
+def search(quick_runs):
+    out = quick_runs.run_dir(SEARCH.stem)  # the session's quick run (tests/conftest.py)
     return out, json.loads((out / "summary.json").read_text()), xr.open_dataset(
         out / "result.nc", engine="h5netcdf")
 

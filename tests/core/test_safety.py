@@ -20,7 +20,9 @@ from origami_core.cases import CaseError, load_case
 from origami_core.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
-KIN = '[case]\nname = "{name}"\npipeline = "kinematics"\n[params]\n{params}\n'
+# a kinematics case on small maps: these tests are about files, not about the maps
+KIN = ('[case]\nname = "{name}"\npipeline = "kinematics"\n[params]\n'
+       'n_eta = 7\nn_d = 3\nn_gamma = 3\n{params}\n')
 QUICK = ["--quick", "--quiet"]
 
 

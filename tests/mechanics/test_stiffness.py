@@ -9,7 +9,6 @@ import pytest
 
 from origami_core import Link, MiuraCell, locked_stiffness
 from origami_core.mechanics.stiffness import eta_sweep, isotropic_point
-from origami_core.runner import run_case
 from tests.pins import pin
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))  # a = b = 4 cm, gamma = 60 deg
@@ -104,8 +103,8 @@ def test_bad_choices_raise():
         locked_stiffness(CELL, Link(1.0, 0.02), TH, lock_factor=-1.0)
 
 
-def test_stiffness_case_quick(tmp_path):
-    run = run_case("cases/stiffness.toml", out=tmp_path, quick=True, progress=False)
+def test_stiffness_case_quick(quick_runs):
+    run = quick_runs.run_dir("stiffness")  # the session's quick run (tests/conftest.py)
     s = json.loads((run / "summary.json").read_text())
     # regression pins of our own output (tests/data/pins.json), not validation
     assert s["eta_star_deg"] == pin("stiffness.quick.eta_star_deg")
@@ -137,11 +136,11 @@ def test_stiffness_case_quick(tmp_path):
     assert rd["rigid_sheets"]["exponent_t"] is None  # quick: the default's exponents only
 
 
-def test_folding_paths_case_quick(tmp_path):
+def test_folding_paths_case_quick(quick_runs):
     """Quick run (40 increments): the eta = 60 deg elastic path stays near the rigid one.
     Full run: max |beta - beta_rigid| = 8.0 deg up to theta = 70 deg (paper: 'no observable
     difference'); we do not reproduce that closeness, see docs/mechanics.md."""
-    run = run_case("cases/folding_paths.toml", out=tmp_path, quick=True, progress=False)
+    run = quick_runs.run_dir("folding_paths")  # the session's quick run (tests/conftest.py)
     s = json.loads((run / "summary.json").read_text())
     assert s["eta60_converged"] and s["eta60_max_beta_dev_deg"] < 10.0
     # eta = 90 deg from the flat sway state: the sway-to-fold limit point moves towards

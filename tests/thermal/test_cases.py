@@ -15,16 +15,14 @@ CASES = Path(__file__).resolve().parents[2] / "cases"
 
 
 @pytest.fixture(scope="module")
-def shield(tmp_path_factory):
-    out = tmp_path_factory.mktemp("runs")
-    run = run_case(CASES / "heat_shield.toml", out=out, quick=True, progress=False)
+def shield(quick_runs):
+    run = quick_runs.run_dir("heat_shield")  # the session's quick run (tests/conftest.py)
     return run, json.loads((run / "summary.json").read_text())
 
 
 @pytest.fixture(scope="module")
-def trade(tmp_path_factory):
-    out = tmp_path_factory.mktemp("runs")
-    run = run_case(CASES / "heat_shield_trade.toml", out=out, quick=True, progress=False)
+def trade(quick_runs):
+    run = quick_runs.run_dir("heat_shield_trade")  # the session's quick run (tests/conftest.py)
     return run, json.loads((run / "summary.json").read_text())
 
 
