@@ -37,7 +37,7 @@ from origami_core.validation import check_range
 from . import forms
 from .constants import C0, TIME_CONVENTION, wavelength, wavenumber
 from .fields import sample_fields
-from .mesh import REGION_AIR, MeshSizes, SceneMesh, build_mesh
+from .mesh import MeshSizes, SceneMesh, build_mesh
 from .sampling import probe_matrix
 from .scenes import Scene
 
@@ -448,5 +448,4 @@ def sample_grid(sol: Solution, step: float, column: int = 0) -> xr.Dataset:
              p_background=var(pbg, "background: incident plus image in the rigid ground"),
              p_relative=var(u, "p_total - p_background (FEM unknown)")),
         coords=dict(x=("x", xs, dict(units="m")), y=("y", ys, dict(units="m"))))
-    _ = REGION_AIR
     return ds
