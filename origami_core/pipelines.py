@@ -71,6 +71,9 @@ def flat_foldable_lower_edge(cell: MiuraCell, d: float, tol: float = 1e-10,
 
 
 _GRID_KEYS = ("a", "b", "gamma_deg", "eta_deg", "d")
+_GRID_NAMES = {"a": "Miura panel side a", "b": "Miura panel side b",
+               "gamma_deg": "sector angle gamma", "eta_deg": "link orientation eta",
+               "d": "link length d"}
 
 
 class Kinematics(Pipeline):
@@ -117,7 +120,8 @@ class Kinematics(Pipeline):
              "flat_foldable": (dims, lock >= np.pi / 2, {"long_name": "flat-foldable"}),
              "packing_ratio": (dims, ratio, {"units": "1",
                                              "long_name": "packing ratio at 85 deg"})},
-            coords={k: (k, v, {"units": "deg" if k.endswith("_deg") else "m"})
+            coords={k: (k, v, {"units": "deg" if k.endswith("_deg") else "m",
+                               "long_name": _GRID_NAMES[k]})
                     for k, v in axes.items()},
         )
         ds = ds.squeeze([k for k in _GRID_KEYS if k not in grid], drop=False)

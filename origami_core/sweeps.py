@@ -161,11 +161,54 @@ def _run_point(pipeline: str, params: dict[str, Any], quick: bool,
     out = {k: v for k, v in res.summary.items()
            if isinstance(v, int | float | bool | np.number) and not isinstance(v, str)}
     out["point_wall_time_s"] = time.perf_counter() - t0
+    out[_ATTRS] = {k: _value_attrs(k, res.dataset) for k in out}
     return out
 
 
-def _point_record(i: int, params: dict[str, Any], values: dict[str, Any]) -> dict[str, Any]:
-    return {"format": _POINT_FORMAT, "point": i, "params": params, "values": values}
+_ATTRS = "__attrs__"  # the key of a point's result that carries units and long names
+#: Units read from the name of a summary value where its dataset has no such variable.
+_SUFFIX_UNITS = (("_deg", "deg"), ("_m2K_per_W", "m2 K W-1"), ("_W_per_m2K", "W m-2 K-1"),
+                 ("_W_per_m2", "W m-2"), ("_m3", "m3"), ("_m2", "m2"), ("_hz", "Hz"),
+                 ("_Hz", "Hz"), ("_s", "s"), ("_m", "m"), ("_K", "K"), ("_W", "W"),
+                 ("_N_per_m", "N m-1"), ("_N", "N"), ("_Pa", "Pa"))
+
+
+def _value_attrs(name: str, dataset: Any) -> dict[str, str]:
+    """``units`` and ``long_name`` of a summary value: the pipeline dataset's own attrs
+    where it has a variable (or coordinate, or attr) of that name, else the unit its name
+    ends in (``_deg``, ``_m``, ``_s``, ...; "1" for ratios, counts and flags)."""
+    attrs: dict[str, str] = {}
+    try:
+        var = dataset[name] if name in dataset.variables else None
+    except (TypeError, KeyError, AttributeError):
+        var = None
+    if var is not None:
+        for key in ("units", "long_name"):
+            if isinstance(var.attrs.get(key), str):
+                attrs[key] = var.attrs[key]
+    if "units" not in attrs:
+        attrs["units"] = next((u for suffix, u in _SUFFIX_UNITS if name.endswith(suffix)),
+                              "1")
+    attrs.setdefault("long_name", name.replace("_", " "))
+    return attrs
+
+
+def _read_attrs(path: Path) -> dict[str, dict[str, str]]:
+    """The units and long names a point file carries (empty for an older file)."""
+    try:
+        attrs = json.loads(path.read_text()).get("attrs")
+    except (OSError, ValueError, AttributeError):
+        return {}
+    if not isinstance(attrs, dict):
+        return {}
+    return {k: {a: v for a, v in d.items() if isinstance(v, str)} for k, d in attrs.items()
+            if isinstance(d, dict)}
+
+
+def _point_record(i: int, params: dict[str, Any], values: dict[str, Any],
+                  attrs: dict[str, Any] | None = None) -> dict[str, Any]:
+    return {"format": _POINT_FORMAT, "point": i, "params": params, "values": values,
+            "attrs": attrs or {}}
 
 
 def load_point(path: Path, i: int, params: dict[str, Any]) -> dict[str, Any] | None:
@@ -270,10 +313,10 @@ def _sweep_locked(case: Case, pipe: Any, grid: dict[str, list], run_dir: Path, *
         else:
             combos = list(itertools.product(*(grid[k] for k in keys)))
             point_params = [{**case.params, **dict(zip(keys, c, strict=True))} for c in combos]
-            rows, computed = _points(case, point_params, points_dir, quick, progress,
-                                     scheduler, workers, yes)
+            rows, computed, attrs = _points(case, point_params, points_dir, quick, progress,
+                                            scheduler, workers, yes)
             reused = n - computed
-            ds = _assemble(rows, keys, grid, shape)
+            ds = _assemble(rows, keys, grid, shape, attrs, pipe.Params)
         wall = time.perf_counter() - t0
         ds.attrs.update(case=case.name, pipeline=case.pipeline, sweep_points=n,
                         computed_points=computed, reused_points=reused, wall_time_s=wall)
@@ -331,8 +374,9 @@ def _die_with_parent(parent: int) -> None:
 
 def _points(case: Case, point_params: list[dict[str, Any]], points_dir: Path, quick: bool,
             progress: bool, scheduler: str | None, workers: int | None, yes: bool = False
-            ) -> tuple[list[dict[str, Any]], int]:
-    """Load the valid point files, compute the rest; returns (values per point, computed)."""
+            ) -> tuple[list[dict[str, Any]], int, dict[str, dict[str, str]]]:
+    """Load the valid point files, compute the rest; returns (values per point, computed,
+    units and long names per value)."""
     n = len(point_params)
     rows: list[dict[str, Any] | None] = []
     for i, params in enumerate(point_params):
@@ -352,12 +396,20 @@ def _points(case: Case, point_params: list[dict[str, Any]], points_dir: Path, qu
                             points_dir / f"{i}.json", ", ".join(sorted(common - set(r))))
                 rows[i] = None
     todo = [i for i in range(n) if rows[i] is None]
+    attrs: dict[str, dict[str, str]] = {}
+    for i in (i for i in range(n) if rows[i] is not None):
+        attrs = _read_attrs(points_dir / f"{i}.json")
+        if attrs:
+            break
     log.info("sweep %s: %d points, %d already done", case.name, n, n - len(todo))
     for i, values in _compute(case, point_params, todo, quick, progress, scheduler, workers,
                               n - len(todo), yes):
-        write_json(points_dir / f"{i}.json", _point_record(i, point_params[i], values))
+        point_attrs = values.pop(_ATTRS, {})
+        attrs = attrs or point_attrs
+        write_json(points_dir / f"{i}.json",
+                   _point_record(i, point_params[i], values, point_attrs))
         rows[i] = json.loads(json.dumps(values))
-    return rows, len(todo)
+    return rows, len(todo), attrs
 
 
 def _compute(case: Case, point_params: list[dict[str, Any]], todo: list[int], quick: bool,
@@ -472,7 +524,11 @@ def _terminate_workers(pool: ProcessPoolExecutor) -> None:
 
 
 def _assemble(rows: list[dict[str, Any]], keys: list[str], grid: dict[str, list],
-              shape: tuple[int, ...]):
+              shape: tuple[int, ...], attrs: dict[str, dict[str, str]] | None = None,
+              params_cls: type | None = None):
+    """One Dataset over the swept keys: a variable per headline value (in the pipeline's
+    summary order) with its units and long name, a coordinate per key with the unit and
+    the meaning its Params field declares."""
     import xarray as xr
 
     def number(v: Any) -> float:
@@ -482,43 +538,116 @@ def _assemble(rows: list[dict[str, Any]], keys: list[str], grid: dict[str, list]
             return math.inf if v == "inf" else -math.inf
         return float(v)
 
-    names = sorted({k for r in rows for k in r})
+    attrs = attrs or {}
+    names = list(dict.fromkeys(k for r in rows for k in r))
     data = {}
     for name in names:
         vals = np.array([number(r.get(name)) for r in rows]).reshape(shape)
-        data[name] = (keys, vals, {"long_name": name})
-    coords = {k: (k, np.asarray(grid[k]), {"units": "deg" if k.endswith("_deg") else ""})
-              for k in keys}
+        meta = dict(attrs.get(name) or _value_attrs(name, {}))
+        if name == "point_wall_time_s":
+            meta = {"units": "s", "long_name": "wall time of the point's run"}
+        data[name] = (keys, vals, meta)
+    fields = case_keys(params_cls) if params_cls is not None else {}
+    coords = {}
+    for k in keys:
+        f = fields.get(k)
+        meta = f.metadata if f is not None else {}
+        values = np.asarray(grid[k])
+        unit = "deg" if k.endswith("_deg") else (meta.get("unit") or
+                                                 ("1" if values.dtype.kind in "iuf" else ""))
+        coord_attrs = {"long_name": meta.get("doc") or k.replace("_", " ")}
+        if unit:
+            coord_attrs["units"] = unit
+        coords[k] = (k, values, coord_attrs)
     return xr.Dataset(data, coords=coords)
 
 
+#: At most this many outputs (rows) and slices of a third swept key (columns) are drawn.
+MAX_SWEEP_PANELS = 6
+
+
+def _label(da: Any, name: str) -> str:
+    """``long name [units]`` of a variable or coordinate."""
+    long = da.attrs.get("long_name") or name
+    unit = da.attrs.get("units")
+    return f"{long} [{unit}]" if unit else long
+
+
+def _sweep_outputs(ds: Any, keys: list[str]) -> list[str]:
+    """The variables worth plotting: numeric (not boolean) outputs that vary over the grid,
+    in the pipeline's order; a value that is the same at every point (an echoed input or a
+    constant) and the points' wall time are left out."""
+    names = []
+    for v in ds.data_vars:
+        da = ds[v]
+        if v == "point_wall_time_s" or v in keys or da.dtype.kind not in "fiu":
+            continue
+        vals = da.values[np.isfinite(da.values)] if da.dtype.kind == "f" else da.values
+        if vals.size and np.ptp(vals) > 1e-12 * max(1.0, float(np.max(np.abs(vals)))):
+            names.append(v)
+    return names[:MAX_SWEEP_PANELS]
+
+
 def _sweep_figures(ds, keys: list[str], folder: Path) -> None:
-    """One panel per headline value over the swept keys that have more than one value
-    (a line over one, a map over two; further keys at their first value)."""
+    """Small multiples of the sweep (``figures/sweep.png``): one row per output that varies
+    (:func:`_sweep_outputs`), a line over one swept key or a map over two, one column per
+    value of a third swept key (at most :data:`MAX_SWEEP_PANELS`, evenly picked); further
+    keys at their first value (named in the title).  Labels carry long names and units."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     folder.mkdir(parents=True, exist_ok=True)
-    names = [v for v in ds.data_vars if v != "point_wall_time_s" and ds[v].dtype.kind == "f"][:6]
+    names = _sweep_outputs(ds, keys) or [v for v in ds.data_vars
+                                         if v != "point_wall_time_s"
+                                         and ds[v].dtype.kind in "fiu"][:1]
     if not names:
         return
     varying = [k for k in keys if ds.sizes.get(k, 1) > 1]
-    fixed = [k for k in keys if k not in varying[:2]]
-    fig, axes = plt.subplots(1, len(names), figsize=(3.6 * len(names), 3.2), squeeze=False)
-    for ax, name in zip(axes[0], names, strict=False):
+    facet = varying[2] if len(varying) >= 3 else None
+    fixed = [k for k in keys if k not in varying[:3]]
+    if facet is not None:
+        n = ds.sizes[facet]
+        cols = sorted(set(np.linspace(0, n - 1, min(n, MAX_SWEEP_PANELS)).round().astype(int)))
+    else:
+        cols = [None]
+    fig, axes = plt.subplots(len(names), len(cols), figsize=(3.6 * len(cols) + 0.6,
+                                                              2.9 * len(names) + 0.8),
+                             squeeze=False, layout="constrained")
+    for r, name in enumerate(names):
         da = ds[name].isel({k: 0 for k in fixed if k in ds[name].dims})
-        if len(varying) >= 2:
-            da.plot(ax=ax, x=varying[0], y=varying[1], add_colorbar=True)
-        elif len(varying) == 1:
-            ax.plot(da[varying[0]], da, "o-")
-            ax.set_xlabel(varying[0])
-        else:
-            ax.plot([0], [float(da)], "o")
-            ax.set_xticks([])
-        at = ", ".join(f"{k} = {float(ds[k][0]):g}" for k in fixed)
-        ax.set_title(f"{name}" + (f" ({at})" if at else ""), fontsize=9)
-    fig.tight_layout()
+        vmin, vmax = float(np.nanmin(da.values)), float(np.nanmax(da.values))
+        for c, j in enumerate(cols):
+            ax = axes[r][c]
+            sub = da.isel({facet: j}) if facet is not None else da
+            if len(varying) >= 2:
+                x, y = varying[0], varying[1]
+                pc = ax.pcolormesh(ds[x].values, ds[y].values,
+                                   np.asarray(sub.transpose(y, x).values, float),
+                                   shading="auto", cmap="viridis", vmin=vmin, vmax=vmax)
+                ax.set_ylabel(_label(ds[y], y), fontsize=8)
+                if c == len(cols) - 1:
+                    fig.colorbar(pc, ax=axes[r].tolist()).set_label(_label(ds[name], name),
+                                                                   fontsize=8)
+            elif len(varying) == 1:
+                ax.plot(ds[varying[0]].values, sub.values, "o-", ms=3)
+                ax.set_ylabel(_label(ds[name], name), fontsize=8)
+            else:
+                ax.plot([0], [float(sub)], "o")
+                ax.set_xticks([])
+                ax.set_ylabel(_label(ds[name], name), fontsize=8)
+            if varying:
+                ax.set_xlabel(_label(ds[varying[0]], varying[0]), fontsize=8)
+            if facet is not None:
+                v = ds[facet].values[j]
+                unit = ds[facet].attrs.get("units", "")
+                ax.set_title(f"{facet} = {v:g} {unit if unit != '1' else ''}".strip()
+                             if isinstance(v, int | float | np.number) else f"{facet} = {v}",
+                             fontsize=9)
+            ax.tick_params(labelsize=8)
+    at = ", ".join(f"{k} = {ds[k].values[0]}" for k in fixed)
+    fig.suptitle(f"{ds.attrs.get('case', 'sweep')}: sweep over {' x '.join(keys)}"
+                 + (f" (at {at})" if at else "") + " (beyond the paper)", fontsize=10)
     fig.savefig(folder / "sweep.png", dpi=110)
     plt.close(fig)

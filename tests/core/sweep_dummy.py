@@ -34,4 +34,5 @@ class Slow:
         time.sleep(p.delay)
         if p.x > p.diverge_above:
             raise ConvergenceError(f"Newton stopped after 50 iterations at x = {p.x:g}")
-        return PipelineResult(xr.Dataset({"y": ((), p.x**2)}), {"y": p.x**2, "label": "txt"})
+        ds = xr.Dataset({"y": ((), p.x**2, {"units": "m2", "long_name": "x squared"})})
+        return PipelineResult(ds, {"y": p.x**2, "label": "txt", "delay_s": p.delay})

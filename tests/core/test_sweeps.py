@@ -331,3 +331,67 @@ def test_ctrl_c_stops_a_pool_sweep_within_2_s_and_keeps_finished_points(tmp_path
         assert values is not None and values["y"] == i**2
     time.sleep(0.3)
     assert not [c for c in children if _alive(c)], "a pool worker outlived the sweep"
+
+
+def test_assembled_sweep_keeps_units_and_long_names(tmp_path):
+    """Variables assembled from points carry the pipeline dataset's units and long name
+    (or the unit their name ends in), coordinates the Params field's unit and meaning;
+    reused points keep them."""
+    case = _case(tmp_path, "x = [1, 2, 3]")
+    run = run_sweep(case, out=tmp_path / "runs", workers=1, progress=False)
+    ds = xr.open_dataset(run / "result.nc")
+    assert ds["y"].attrs == {"units": "m2", "long_name": "x squared"}
+    assert ds["delay_s"].attrs["units"] == "s"
+    assert ds["point_wall_time_s"].attrs["units"] == "s"
+    assert ds["x"].attrs["long_name"] == "input" and ds["x"].attrs["units"] == "1"
+    (run / "points" / "1.json").unlink()  # rerun: two points reused, one computed
+    (run / "summary.json").unlink()
+    run_sweep(case, out=tmp_path / "runs", workers=1, progress=False)
+    ds = xr.open_dataset(run / "result.nc")
+    assert ds["y"].attrs["units"] == "m2"
+    assert list(ds.data_vars)[0] == "y"  # the pipeline's order, not alphabetical
+
+
+def test_categorical_coordinate_has_a_long_name():
+    from origami_core.sweeps import _assemble
+
+    rows = [{"y": 1.0}, {"y": 2.0}]
+    ds = _assemble(rows, ["model"], {"model": ["a", "b"]}, (2,))
+    assert ds["model"].attrs["long_name"] == "model" and "units" not in ds["model"].attrs
+
+
+def test_sweep_plot_picks_varying_outputs_with_units(tmp_path):
+    """The generic plot draws the outputs that vary (not echoed inputs or constants), one
+    column per value of a third swept key, labels with units."""
+    from origami_core.sweeps import _sweep_figures, _sweep_outputs
+
+    g = {"u": [0.0, 1.0, 2.0], "v": [1.0, 2.0], "w": [10.0, 20.0, 30.0]}
+    shape = (3, 2, 3)
+    base = np.arange(18.0).reshape(shape)
+    ds = xr.Dataset(
+        {"n_layers": (list(g), np.full(shape, 7.0), {"units": "1"}),
+         "R": (list(g), base, {"units": "m2 K W-1", "long_name": "resistance"}),
+         "flag": (list(g), base > 3),
+         "point_wall_time_s": (list(g), base, {"units": "s"})},
+        coords={k: (k, v, {"units": "m"}) for k, v in g.items()})
+    assert _sweep_outputs(ds, list(g)) == ["R"]
+    import matplotlib.pyplot as plt
+
+    figs = []
+    real = plt.subplots
+
+    def spy(*a, **k):
+        figs.append(real(*a, **k))
+        return figs[-1]
+
+    plt.subplots, saved = spy, plt.subplots
+    try:
+        _sweep_figures(ds, list(g), tmp_path)
+    finally:
+        plt.subplots = saved
+    fig, axes = figs[0]
+    assert axes.shape == (1, 3)  # one output, three slices of w
+    assert [ax.get_title() for ax in axes[0]] == ["w = 10 m", "w = 20 m", "w = 30 m"]
+    assert axes[0][0].get_xlabel() == "u [m]"
+    assert any("resistance [m2 K W-1]" in a.get_ylabel() for a in fig.axes)
+    assert (tmp_path / "sweep.png").is_file()
