@@ -104,7 +104,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
                   probe_deg: float = 1.0, theta0: float = 0.0,
                   beta0: float | None = None,
                   sheet_bending_factor: float = 1.0, bar_area: str = "paper",
-                  sheets: str = "elastic") -> FoldingSetup:
+                  sheets: str = "elastic", link_panel_mesh: str = "embedded"
+                  ) -> FoldingSetup:
     """Mesh ``stack`` and set up the paper's supports and loads (see module doc).
 
     ``theta0`` [rad] > 0 starts from a stress-free, slightly pre-folded rigid state
@@ -114,8 +115,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
     rigid, stress-free state (Special Case 3), so this is an exact start, and a
     beta0 slightly below 90 deg picks the non-penetrating side (Special Case 1).
     ``sheet_bending_factor`` multiplies the sheets' K_B (1: Eq. FBStiffness; a
-    sensitivity check, docs/mechanics.md); ``bar_area``, ``sheets``: the readings of
-    :func:`~.mesh.mesh_stack`.
+    sensitivity check, docs/mechanics.md); ``bar_area``, ``sheets``, ``link_panel_mesh``:
+    the readings of :func:`~.mesh.mesh_stack`.
     """
     if beta0 is not None:
         if theta0 != 0.0:
@@ -129,7 +130,7 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
             raise ValueError(f"beta0 = {np.rad2deg(beta0):g} deg must be in (0, 180) deg")
     mesh = mesh_stack(stack, theta0, sheet=sheet, link=link, refine=refine,
                       check_contact=False, beta=beta0, bar_area=bar_area, sheets=sheets,
-                      rigid_factor=RIGID_SHEET_FACTOR_PATHS
+                      rigid_factor=RIGID_SHEET_FACTOR_PATHS, link_panel_mesh=link_panel_mesh
                       ).with_sheet_bending_factor(sheet_bending_factor)
     free, load_nodes = folding_supports(mesh, supports)
     bottom = stack.sheets[0]
@@ -455,6 +456,8 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
     buckling of the flat assembly per eta.  ``quick``: at most 40 (450 at eta = 90 deg)
     increments and every other E factor.
     """
+    from .stiffness import READINGS, reading_options
+
     t0 = time.perf_counter()
     cell = MiuraCell(p.a, p.b, p.gamma)
     n_steps = min(p.n_steps, 40) if quick else p.n_steps
@@ -462,8 +465,8 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
     link0 = Material(p.E2, p.nu, p.t)
     n_steps_90 = min(p.n_steps_90, 450) if quick else p.n_steps_90
 
-    def path(eta: float, f: float = 1.0, kb: float = 1.0, reading: tuple[str, str] = (
-            "paper", "elastic")) -> FoldPath:
+    def path(eta: float, f: float = 1.0, kb: float = 1.0, reading: str = "paper"
+             ) -> FoldPath:
         st = Stack.basic_assembly(cell, Link(float(eta), p.d, p.w, p.t))
         sm = sheet0.scaled(f) if p.E_scaled in ("sheets", "both") else sheet0
         lm = link0.scaled(f) if p.E_scaled in ("links", "both") else link0
@@ -476,7 +479,7 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
             return fold_path(setup, n_steps=n_steps_90, lam0=p.lam0_90, theta_max=p.theta_max)
         setup = folding_setup(st, sheet=sm, link=lm, supports=p.supports,
                               perturb=p.perturb, theta0=p.theta0, sheet_bending_factor=kb,
-                              bar_area=reading[0], sheets=reading[1])
+                              **reading_options(reading))
         return fold_path(setup, n_steps=n_steps, lam0=p.lam0, theta_max=p.theta_max)
 
     runs = [(f"eta={np.rad2deg(eta):g}", float(eta), 1.0, path(float(eta))) for eta in p.etas]
@@ -485,11 +488,9 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
                   path(float(eta), kb=p.sens_sheet_bending))
                  for eta in p.etas if not _is_double_branch(eta)]
     if p.readings:  # the eta != 90 deg paths under the other readings (readings table)
-        from .stiffness import READINGS
-
         runs += [(f"eta={np.rad2deg(eta):g},{name}", float(eta), 1.0,
-                  path(float(eta), reading=rd))
-                 for name, rd in READINGS.items() if rd != ("paper", "elastic")
+                  path(float(eta), reading=name))
+                 for name in READINGS if name != "paper"
                  for eta in p.etas if not _is_double_branch(eta)]
     if any(_is_double_branch(e) for e in p.etas):
         for f in (p.E_factors[::2] if quick else p.E_factors):

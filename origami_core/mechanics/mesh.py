@@ -47,9 +47,10 @@ from .materials import (
 from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, BarHingeModel
 
 __all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "SUPPORTS", "fixed_dofs", "SHEETS",
-           "RIGID_SHEET_FACTOR"]
+           "RIGID_SHEET_FACTOR", "LINK_PANEL_MESHES"]
 
 SHEETS = ("elastic", "rigid")
+LINK_PANEL_MESHES = ("embedded", "rigid")
 # "rigid" sheets: their bars and bending hinges this many times stiffer (K* converges:
 # 1e5 -> 1e6 changes eta* by 0.001 deg and K* by 0.04 %; 1e4 -> 1e5 by 0.3 %)
 RIGID_SHEET_FACTOR = 1e5
@@ -465,11 +466,13 @@ def _drop_unused_nodes(X0: Array, tri: _Triangulation, link_nodes: IntArray
 
 
 def _bars(X0: Array, triangles: IntArray, is_link: NDArray[np.bool_], sheet: Material,
-          link: Material, bar_area: str = "paper") -> tuple[IntArray, Array]:
+          link: Material, bar_area: str = "paper", sheet_scale: Array | float = 1.0
+          ) -> tuple[IntArray, Array]:
     """Bars on the unique triangle edges (n_bars, 2) and their axial stiffness [N/m],
     summed over the triangles sharing a bar, each with its own material; ``bar_area``
-    the reading of the bar areas (:data:`~.materials.BAR_AREAS`)."""
-    E = np.where(is_link, link.E, sheet.E)
+    the reading of the bar areas (:data:`~.materials.BAR_AREAS`); ``sheet_scale`` (n_tri,)
+    multiplies the sheet triangles' E (1 for link triangles)."""
+    E = np.where(is_link, link.E, sheet.E * np.broadcast_to(sheet_scale, is_link.shape))
     nu = np.where(is_link, link.nu, sheet.nu)
     t = np.where(is_link, link.t, sheet.t)
     # Eq. BarArea: K_S = E A / L_S of every triangle edge
@@ -525,10 +528,11 @@ class _SheetEdges:
 
 def _sheet_hinges(X0: Array, tri: _Triangulation, edges: _SheetEdges, stack: Stack,
                   sheet: Material, l_star_over_t: float
-                  ) -> tuple[IntArray, Array, IntArray, IntArray]:
+                  ) -> tuple[IntArray, Array, IntArray, IntArray, IntArray]:
     """Hinges on the interior edges of the sheet triangles: (hinges (n, 4), stiffness
-    [N m/rad], kind, crease (n, 5)).  Edges between two panels are folding hinges (named
-    by their crease's lattice end vertices), edges inside a panel bending hinges."""
+    [N m/rad], kind, crease (n, 5), a sheet triangle on the hinge (n,)).  Edges between
+    two panels are folding hinges (named by their crease's lattice end vertices), edges
+    inside a panel bending hinges."""
     pairs = edges.interior()  # flat edge-slot indices, two per interior edge
     tri_of = pairs // 3
     ax = edges.slot_edges[pairs[:, 0]]
@@ -558,7 +562,7 @@ def _sheet_hinges(X0: Array, tri: _Triangulation, edges: _SheetEdges, stack: Sta
             a_crease[:, None],
             np.stack([layer, imax, pa[:, 1], imax, pa[:, 1] + 1], 1),
             np.stack([layer, pa[:, 0], jmax, pa[:, 0] + 1, jmax], 1))
-    return hinges, k, kind, crease
+    return hinges, k, kind, crease, tri_of[:, 0]
 
 
 @dataclass
@@ -622,7 +626,8 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
                link: Material = MYLAR, refine: int = 1,
                l_star_over_t: float = L_STAR_OVER_T, check_contact: bool = True,
                beta: float | None = None, bar_area: str = "paper",
-               sheets: str = "elastic", rigid_factor: float | None = None) -> StackMesh:
+               sheets: str = "elastic", rigid_factor: float | None = None,
+               link_panel_mesh: str = "embedded") -> StackMesh:
     """Mesh ``stack`` with its reference (stress-free) state at fold angle ``theta`` [rad].
 
     Parameters
@@ -642,10 +647,17 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
         that only the creases and the links deform (a limit reading, docs/mechanics.md).
     rigid_factor : that factor for ``sheets = "rigid"`` (default ``RIGID_SHEET_FACTOR``;
         the nonlinear folding paths need a smaller one, ``folding.RIGID_SHEET_FACTOR_PATHS``).
+    link_panel_mesh : ``"embedded"`` (the link nodes embedded in a Delaunay patch of the
+        panel, every interior edge a bending hinge with Eq. FBStiffness) or ``"rigid"``
+        (the same patch, its bars and bending hinges ``rigid_factor`` times stiffer: the
+        link-carrying panels no softer than plain ones, an upper bound of their stiffness).
     """
     r = int(check_count("refine", refine, 1))
     if sheets not in SHEETS:
         raise ValueError(f"sheets = {sheets!r} must be one of {', '.join(SHEETS)}")
+    if link_panel_mesh not in LINK_PANEL_MESHES:
+        raise ValueError(f"link_panel_mesh = {link_panel_mesh!r} must be one of "
+                         f"{', '.join(LINK_PANEL_MESHES)}")
     rf = RIGID_SHEET_FACTOR if rigid_factor is None else float(rigid_factor)
     check_range("rigid_factor", rf, 1.0)
     sheet_k = sheet.scaled(rf) if sheets == "rigid" else sheet
@@ -661,12 +673,20 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
     all_tris = np.concatenate([tri.triangles, link_tris])
     is_link_tri = np.concatenate([np.zeros(tri.triangles.shape[0], bool),
                                   np.ones(link_tris.shape[0], bool)])
-    bars, k_bar = _bars(X0, all_tris, is_link_tri, sheet_k, link, bar_area)
+    # the sheet triangles of the panels that carry link nodes
+    pkey = tri.layer * (int(tri.panel.max(initial=0)) + 1) + tri.panel
+    in_lp = np.isin(pkey, pkey[np.isin(tri.triangles, link_nodes).any(axis=1)])
+    lp_scale = np.where(in_lp, rf, 1.0) if link_panel_mesh == "rigid" else 1.0
+    scale = np.concatenate([np.broadcast_to(lp_scale, in_lp.shape),
+                            np.ones(link_tris.shape[0])])
+    bars, k_bar = _bars(X0, all_tris, is_link_tri, sheet_k, link, bar_area, scale)
     edges = _SheetEdges(tri.triangles)
-    sheet_hinges, k_sheet, kind_sheet, crease = _sheet_hinges(X0, tri, edges, stack, sheet,
-                                                              l_star_over_t)
+    sheet_hinges, k_sheet, kind_sheet, crease, tri_of = _sheet_hinges(
+        X0, tri, edges, stack, sheet, l_star_over_t)
     if sheets == "rigid":  # K_B ~ E: the panels' bending hinges stiffened, creases kept
         k_sheet = np.where(kind_sheet == HINGE_BEND, rf * k_sheet, k_sheet)
+    if link_panel_mesh == "rigid":  # the link panels' own bending hinges
+        k_sheet = np.where((kind_sheet == HINGE_BEND) & in_lp[tri_of], rf * k_sheet, k_sheet)
     lh = _link_hinges(stack, X0, link_nodes, tri, edges, link, l_star_over_t)
     model = BarHingeModel(
         X0=X0, bars=bars, k_bar=k_bar, hinges=np.concatenate([sheet_hinges, lh.hinges]),

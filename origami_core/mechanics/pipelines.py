@@ -69,8 +69,11 @@ class StiffnessParams(AssemblyParams):
     sheets: str = param("elastic", "reading of the sheets: elastic (Eqs. FBStiffness, "
                         "BarArea) or rigid (only the creases and the links deform)",
                         choices=("elastic", "rigid"))
+    link_panel_mesh: str = param("embedded", "reading of the link-carrying panels: the "
+                                 "embedded Delaunay patch as it is, or the same patch rigid",
+                                 choices=("embedded", "rigid"))
     readings: bool = param(True, "compute the readings table (eta*, K*, exponents of each "
-                           "reading of the bar areas and sheets)")
+                           "reading of the bar areas, sheets and link panels)")
 
 
 class Stiffness(Pipeline):
@@ -135,7 +138,7 @@ class Stiffness(Pipeline):
             f"{closest_eta[0]}={closest_eta[1]}: {np.rad2deg(closest_eta[2]):.2f} deg",
             "closest_K_star": None if closest_K is None else
             f"{closest_K[0]}={closest_K[1]}: {closest_K[3]:.3g} N/m",
-            "bar_area": p.bar_area, "sheets": p.sheets,
+            "bar_area": p.bar_area, "sheets": p.sheets, "link_panel_mesh": p.link_panel_mesh,
             "readings": st.readings or None,
             "wall_s_pipeline": st.wall_s,
         }

@@ -52,7 +52,8 @@ if TYPE_CHECKING:
 __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint", "SUPPORTS",
            "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup",
            "locked_response", "locked_mesh", "energy_shares", "ENERGY_GROUPS",
-           "stiffness_study", "StiffnessStudy", "EtaStarSearch", "READINGS", "readings_table"]
+           "stiffness_study", "StiffnessStudy", "EtaStarSearch", "READINGS", "readings_table",
+           "reading_options"]
 
 Array = NDArray[np.float64]
 
@@ -169,25 +170,33 @@ def locked_mesh(cell: MiuraCell, link: Link, theta: float, *,
                 sheet: Material = PAPERBOARD, link_material: Material | None = None,
                 refine: int = 1, check_contact: bool = False,
                 sheet_bending_factor: float = 1.0, bar_area: str = "paper",
-                sheets: str = "elastic") -> StackMesh:
+                sheets: str = "elastic", link_panel_mesh: str = "embedded") -> StackMesh:
     """The meshed basic assembly at fold angle ``theta`` [rad] for the locked studies
     (parameters as :func:`locked_stiffness`)."""
     th = float(check_theta(theta))
     mat = link_material or Material(MYLAR.E, MYLAR.nu, link.t)
     stack = Stack.basic_assembly(cell, link, u=tuple(u), v=v)
     return mesh_stack(stack, th, sheet=sheet, link=mat, refine=refine,
-                      check_contact=check_contact, bar_area=bar_area, sheets=sheets
+                      check_contact=check_contact, bar_area=bar_area, sheets=sheets,
+                      link_panel_mesh=link_panel_mesh
                       ).with_sheet_bending_factor(sheet_bending_factor)
 
 
 # The readings of Eqs. FBStiffness / BarArea compared in the readings table (docs/mechanics.md,
 # "Readings"): name -> (bar_area, sheets) of :func:`~.mesh.mesh_stack`.
-READINGS = {
-    "paper": ("paper", "elastic"),  # the equations as printed
-    "merlin": ("merlin", "elastic"),  # bars matched to the continuum membrane (~E t)
-    "rigid_sheets": ("paper", "rigid"),  # only the creases and the links deform
-    "merlin_rigid_sheets": ("merlin", "rigid"),
+READINGS: dict[str, dict[str, str]] = {
+    "paper": {},  # the equations as printed
+    "merlin": dict(bar_area="merlin"),  # bars matched to the continuum membrane (~E t)
+    "rigid_sheets": dict(sheets="rigid"),  # only the creases and the links deform
+    "merlin_rigid_sheets": dict(bar_area="merlin", sheets="rigid"),
+    "rigid_link_panels": dict(link_panel_mesh="rigid"),  # the link-carrying panels only
 }
+READING_DEFAULTS = dict(bar_area="paper", sheets="elastic", link_panel_mesh="embedded")
+
+
+def reading_options(name: str) -> dict[str, str]:
+    """The mesh options (bar_area, sheets, link_panel_mesh) of reading ``name``."""
+    return {**READING_DEFAULTS, **READINGS[name]}
 
 
 ENERGY_GROUPS = ("link_bars", "sheet_bars", "link_bending", "link_hinges",
@@ -200,7 +209,8 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
                   u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
                   sheet: Material = PAPERBOARD, link_material: Material | None = None,
                   sheet_bending_factor: float = 1.0, bar_area: str = "paper",
-                  sheets: str = "elastic") -> dict[str, float]:
+                  sheets: str = "elastic", link_panel_mesh: str = "embedded"
+                  ) -> dict[str, float]:
     """Where the strain energy of the locked stack goes under an in-plane or axial load.
 
     Shares (summing to 1) of the linear strain energy, load along ``axis`` (0, 1, 2 =
@@ -214,7 +224,7 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
         raise ValueError(f"axis = {axis} must be 0, 1 or 2")
     mesh = locked_mesh(cell, link, theta, u=u, v=v, sheet=sheet, link_material=link_material,
                        sheet_bending_factor=sheet_bending_factor, bar_area=bar_area,
-                       sheets=sheets)
+                       sheets=sheets, link_panel_mesh=link_panel_mesh)
     _, U, model = locked_response(mesh, supports, locks, lock_factor)
     dL, dphi = model.element_rates(model.X0, U[:, axis].reshape(-1, 3))
     e_bar = 0.5 * model.k_bar * dL**2
@@ -246,7 +256,8 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
                      sheet: Material = PAPERBOARD, link_material: Material | None = None,
                      refine: int = 1, check_contact: bool = False,
                      sheet_bending_factor: float = 1.0, bar_area: str = "paper",
-                     sheets: str = "elastic") -> LockedStiffness:
+                     sheets: str = "elastic", link_panel_mesh: str = "embedded"
+                     ) -> LockedStiffness:
     """Locked-state linear stiffness K_x, K_y, K_z [N/m] of the basic assembly.
 
     Parameters
@@ -262,8 +273,9 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
         the model has no contact).
     sheet_bending_factor : multiplier of the sheets' K_B (1: Eq. FBStiffness; a
         sensitivity check, docs/mechanics.md).
-    bar_area, sheets : readings of the bar areas ("paper", "merlin") and of the sheets
-        ("elastic", "rigid"), see :func:`~.mesh.mesh_stack`.
+    bar_area, sheets, link_panel_mesh : readings of the bar areas ("paper", "merlin"), the
+        sheets ("elastic", "rigid") and the link-carrying panels ("embedded", "rigid"), see
+        :func:`~.mesh.mesh_stack`.
 
     >>> import numpy as np
     >>> cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
@@ -274,7 +286,7 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
     mesh = locked_mesh(cell, link, theta, u=u, v=v, sheet=sheet, link_material=link_material,
                        refine=refine, check_contact=check_contact,
                        sheet_bending_factor=sheet_bending_factor, bar_area=bar_area,
-                       sheets=sheets)
+                       sheets=sheets, link_panel_mesh=link_panel_mesh)
     C = locked_compliance(mesh, supports, locks, lock_factor)
     return LockedStiffness(K_x=float(1 / C[0, 0]), K_y=float(1 / C[1, 1]),
                            K_z=float(1 / C[2, 2]), compliance=C, counts=mesh.counts)
@@ -342,7 +354,8 @@ class EtaStarSearch:
         self.base = dict(supports=p.supports, locks=p.locks, lock_factor=p.lock_factor,
                          sheet_bending_factor=p.sheet_bending_factor,
                          u=(p.u1, p.u2), v=p.v, sheet=Material(p.E1, p.nu, p.t1),
-                         bar_area=p.bar_area, sheets=p.sheets)
+                         bar_area=p.bar_area, sheets=p.sheets,
+                         link_panel_mesh=p.link_panel_mesh)
         self.grid = np.arange(step, np.pi / 2 + 1e-12, step)
 
     def link_material(self, t: float) -> Material:
@@ -508,17 +521,17 @@ def readings_table(search: EtaStarSearch, eta_star: float, K_star: float,
     facs = np.array(p.scale_factors)
 
     table: dict[str, dict[str, float | str]] = {}
-    for name, (bar_area, sheets) in READINGS.items():
-        if (bar_area, sheets) == (p.bar_area, p.sheets):
+    own = {k: getattr(p, k) for k in READING_DEFAULTS}
+    for name in READINGS:
+        over = reading_options(name)
+        if over == own:
             e, k, ex = eta_star, K_star, exponents
         else:
-            over = dict(bar_area=bar_area, sheets=sheets)
             e, k = search.star_near(eta_star, **over) if quick else search.star(**over)
             near = e if np.isfinite(e) else eta_star
             ex = ({} if quick else  # quick: eta* and K* only (the exponents cost 12 K*)
                   {n: search.exponent(n, facs, [], near=near, **over) for n in ("d", "w", "t")})
-        table[name] = {"bar_area": bar_area, "sheets": sheets,
-                       "eta_star_deg": float(np.rad2deg(e)), "K_star_N_per_m": float(k),
+        table[name] = {**over, "eta_star_deg": float(np.rad2deg(e)), "K_star_N_per_m": float(k),
                        **{f"exponent_{n}": float(ex.get(n, np.nan)) for n in ("d", "w", "t")}}
     return table
 

@@ -63,6 +63,29 @@ def test_bar_area_reading_is_validated():
     assert (p.bar_area, p.sheets) == ("merlin", "rigid")
     with pytest.raises(ValueError, match="sheets"):
         locked_mesh(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45), sheets="stiff")
+    with pytest.raises(CaseError, match="link_panel_mesh"):
+        parse_params(StiffnessParams, {"link_panel_mesh": "tied"})
+    with pytest.raises(ValueError, match="link_panel_mesh"):
+        locked_mesh(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45), link_panel_mesh="tied")
+
+
+def test_rigid_link_panels_stiffen_exactly_the_panels_that_carry_links():
+    """The 8 link-carrying panels of the basic assembly have 13 interior edges each (10
+    Delaunay triangles through 4 link nodes): 104 of the 108 sheet bending hinges; the 4
+    plain panels' diagonals, the creases and the links keep their stiffness."""
+    el = locked_mesh(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45))
+    rg = locked_mesh(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45),
+                     link_panel_mesh="rigid")
+    kr = rg.model.k_hinge / el.model.k_hinge
+    stiff = np.isclose(kr, mesh_mod.RIGID_SHEET_FACTOR)
+    assert int(stiff.sum()) == 104 and np.all(el.sheet_bending[stiff])
+    assert np.allclose(kr[~stiff], 1.0)
+    br = rg.model.k_bar / el.model.k_bar
+    assert np.all(br >= 1.0) and np.allclose(br[el.link_bars & (br < 2)], 1.0)
+    Ke = np.array(list(locked_stiffness(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45)))[:2])
+    Kr = np.array(list(locked_stiffness(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45),
+                                        link_panel_mesh="rigid"))[:2])
+    assert np.all(Kr > Ke)
 
 
 def test_rigid_sheets_stiffen_the_panels_only():
