@@ -171,11 +171,22 @@ def deployment_figure(ds, profiles):
     return fig
 
 
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges around sorted centres (midpoints; +-5 % around a single value), so a
+    one-point map is drawn as one cell too."""
+    c = np.asarray(centres, float)
+    if c.size == 1:
+        half = 0.05 * abs(c[0]) or 0.5
+        return np.array([c[0] - half, c[0] + half])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate([[2 * c[0] - mid[0]], mid, [2 * c[-1] - mid[-1]]])
+
+
 def design_map_figure(ds, summary):
     """Design study: s_cloak / s_object over hole diameter x triangle member (object height
     as contours), the one-parameter lines through the map's best point, and the best
     design's ratio over frequency and incidence."""
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.0))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), layout="constrained")
     ax = axes[0]
     ih = np.argsort(ds.hole_diameter.values)
     order = np.argsort(ds.member_scale.values)
@@ -183,16 +194,21 @@ def design_map_figure(ds, summary):
     m = ds.member_scale.values
     r = ds.map_ratio.values[ih][:, order]
     height = ds.map_object_height_m.values[ih][:, order]
-    im = ax.pcolormesh(m[order], h, r, shading="nearest", cmap="magma_r", vmin=0, vmax=1)
-    fig.colorbar(im, ax=ax, label="s_cloak / s_object")
+    # cividis: colour-blind safe, monotone in lightness; the cell text is black on the
+    # light (high) half and white on the dark half
+    im = ax.pcolormesh(_edges(m[order]), _edges(h), r, shading="flat", cmap="cividis",
+                       vmin=0, vmax=1)
+    fig.colorbar(im, ax=ax, label="s_cloak / s_object [1]")
     for i, hi in enumerate(h):
         for j, mj in enumerate(m[order]):
             H1 = height[i, j]
             txt = "n/a" if not np.isfinite(r[i, j]) else f"{r[i, j]:.2f}\nH1 {H1:.2f}"
-            ax.text(mj, hi, txt, ha="center", va="center", fontsize=7, color="c")
+            ax.text(mj, hi, txt, ha="center", va="center", fontsize=8,
+                    color="w" if np.isfinite(r[i, j]) and r[i, j] <= 0.55 else "k")
     ax.set_xlabel("member c / c_matched")
     ax.set_ylabel("hole diameter [mm]")
-    ax.set_title(f"map (a = {summary['best_spec']['a'] * 1e3:g} mm panels)")
+    ax.set_title(f"map (a = {summary['best_spec']['a'] * 1e3:g} mm panels; text: ratio, "
+                 "H1 [m])", fontsize=9)
     ax = axes[1]
     for dim, label in (("a", "Miura panel a"), ("t", "plate thickness t"),
                        ("hole_pitch", "hole pitch")):
@@ -203,8 +219,9 @@ def design_map_figure(ds, summary):
     ax.axhline(0.3, color="r", ls="--", lw=1, label="target 0.3")
     ax.set_xlabel("parameter [mm]")
     ax.set_ylabel("s_cloak / s_object")
-    ax.set_title("lines through the map's best point")
-    ax.legend(fontsize=7)
+    ax.set_title("lines through the map's best point", fontsize=9)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=3,
+              frameon=False)
     ax = axes[2]
     for j, a in enumerate(ds.robust_incidence.values):
         ax.plot(ds.robust_frequency.values, ds.robust_ratio.values[:, j], "o-",
@@ -213,7 +230,9 @@ def design_map_figure(ds, summary):
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("s_cloak / s_object")
     ax.set_title(f"best design: {summary['best_ratio']:.3f} at 300 Hz "
-                 f"(H1 = {summary['best_object_height_m']:.2f} m)")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
+                 f"(H1 = {summary['best_object_height_m']:.2f} m)", fontsize=9)
+    ax.legend(title="incidence", fontsize=8, title_fontsize=8, loc="upper left",
+              bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle("Cloak design study: s_cloak / s_object of the realisable cloak "
+                 "(beyond the paper; its cloak: Fig. Application(a, b))", fontsize=10)
     return fig

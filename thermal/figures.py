@@ -95,22 +95,29 @@ def R_vs_N_figure(ds: xr.Dataset, n: int = 3):
 
 def R_vs_n_figure(ds: xr.Dataset, N_values=(5, 7)):
     """Paper Fig. Application(e) right: R vs n, with the links' share of the heat."""
-    fig, ax = plt.subplots(figsize=(5.8, 4))
-    for N in N_values:
+    fig, ax = plt.subplots(figsize=(8.0, 4.2), layout="constrained")
+    colors = ("tab:blue", "tab:orange", "tab:purple", "tab:brown")
+    for k, N in enumerate(N_values):
         if N not in ds.N.values:
             continue
-        ax.plot(ds.n, ds.R_paper_deployed.sel(N=N), "k-", label=f"Eq. Thermal_R, N = {N}")
-        ax.plot(ds.n, ds.R_coupled_deployed.sel(N=N), "--", color="tab:red",
-                label=f"coupled, N = {N}")
+        c = colors[k % len(colors)]  # one colour per N; line style: the model
+        ax.plot(ds.n, ds.R_paper_deployed.sel(N=N), "-", color=c, lw=1.8,
+                label=f"N = {N}, Eq. Thermal_R")
+        ax.plot(ds.n, ds.R_coupled_deployed.sel(N=N), "--", color=c, lw=1.4,
+                label=f"N = {N}, coupled solve")
     ax.set_xlabel("links per gap n")
     ax.set_ylabel("R [m$^2$ K W$^{-1}$]")
     ax2 = ax.twinx()
-    ax2.plot(ds.n, 100 * ds.link_share_paper, color="tab:green", lw=1)
-    ax2.set_ylabel("share of heat through links [%] (green)", color="tab:green")
+    ax2.plot(ds.n, 100 * ds.link_share_paper, color="tab:green", lw=1,
+             label="share of heat through links (right axis)")
+    ax2.set_ylabel("share of heat through links [%]", color="tab:green")
     ax2.set_ylim(0, 100)
-    ax.set_title("Thermal resistance vs links per gap")
-    ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
+    ax.set_title("Thermal resistance vs links per gap (cf. paper Fig. Application(e), right)",
+                 fontsize=10)
+    handles = ax.get_legend_handles_labels()
+    extra = ax2.get_legend_handles_labels()
+    ax.legend(handles[0] + extra[0], handles[1] + extra[1], fontsize=8, loc="upper left",
+              bbox_to_anchor=(1.16, 1.0))
     return fig
 
 

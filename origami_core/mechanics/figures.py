@@ -53,17 +53,23 @@ def eta_star_gamma_figure(ds):
 
 
 def sensitivity_figure(ds, eta_paper: float, K_paper: float):
-    """eta* and K* of every sensitivity run against the paper's point."""
-    fig, ax = plt.subplots(figsize=(7, 5))
+    """eta* and K* of every sensitivity run against the paper's point: each run a numbered
+    marker, the numbers explained in a legend outside the axes."""
+    fig, ax = plt.subplots(figsize=(10, 5.5), layout="constrained")
     runs = [str(r) for r in ds.run.values]
+    k_run = 0
     for r, e, k in zip(runs, ds.sens_eta_star.values, ds.sens_K_star.values, strict=True):
         if np.isfinite(e) and np.isfinite(k):
-            ax.semilogy(e, k, "o")
-            ax.annotate(r, (e, k), fontsize=6)
-    ax.semilogy(eta_paper, K_paper, "k*", ms=14, label="paper")
-    ax.set(xlabel="eta* [deg]", ylabel="K* [N m$^{-1}$]",
-           title="Sensitivity of eta*, K* to open choices")
-    ax.legend()
+            k_run += 1
+            ax.semilogy(e, k, "o", color=f"C{k_run % 10}", label=f"{k_run}: {r}")
+            ax.annotate(str(k_run), (e, k), fontsize=8, xytext=(3, 3),
+                        textcoords="offset points")
+    ax.semilogy(eta_paper, K_paper, "k*", ms=14, label="paper (eta*, K*)", zorder=5)
+    ax.set(xlabel="eta* [deg]", ylabel="K* [N m$^{-1}$]")
+    ax.set_title("Sensitivity of eta*, K* to open modelling choices (cf. paper Fig. "
+                 "Stiffness; beyond the paper)", fontsize=10)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              ncol=2 if k_run > 16 else 1)
     ax.grid(True, which="both", alpha=0.3)
     return fig
 
@@ -95,17 +101,25 @@ def _paths(ds):
 
 
 def folding_paths_figure(ds):
-    """Elastic beta(theta) against the rigid path (Fig. FoldingPaths (i))."""
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    """Elastic beta(theta) against the rigid path (Fig. FoldingPaths (i)); every curve in
+    the legend (outside the axes), the path names explained below it."""
+    fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
+    rigid_drawn = set()  # the rigid path depends on eta only: one dotted curve per eta
     for n, path in enumerate(_paths(ds)):
         th, b, br = (ds[v].sel(path=path) for v in ("theta", "beta", "beta_rigid"))
         flag = _flag(ds, path)
         ax.plot(th, b, "--" if flag else "-", color=_color(n, flag),
                 label=f"{path} elastic{flag}")
-        ax.plot(th, br, ":", color=_color(n, ""))
-    ax.set(xlabel="fold angle theta [deg]", ylabel="link angle beta [deg]",
-           title="Elastic (solid) and rigid (dotted) folding paths")
-    ax.legend(fontsize=7)
+        eta = str(path).split(",")[0]
+        if eta not in rigid_drawn:
+            rigid_drawn.add(eta)
+            ax.plot(th, br, ":", color="k", lw=1.2, label=f"{eta} rigid (every {eta} path)")
+    ax.set(xlabel="fold angle theta [deg]", ylabel="link angle beta [deg]")
+    ax.set_title("Elastic (solid) and rigid (dotted) folding paths (cf. paper Fig. "
+                 "FoldingPaths(i))", fontsize=10)
+    leg = ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    leg.set_title("E = f E0: Young's modulus f x the paper's E0\n"
+                  "KB = k: sheet bending stiffness x k", prop={"size": 8})
     return fig
 
 
