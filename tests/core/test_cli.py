@@ -74,6 +74,7 @@ def test_list_and_export(tmp_path, capsys, monkeypatch):
     assert main(["export", str(CASE), "--format", "fold", "-o", str(fold)]) == 0
     doc = json.loads(fold.read_text())
     assert len(doc["vertices_coords"]) == 24 + 32 and len(doc["file_frames"]) == 10
+    assert any(len(u) == 3 for u in doc["edges_faces"])  # links meet the sheets
     assert set(doc["edges_assignment"]) <= {"M", "V", "B", "F"}
     vtk = tmp_path / "b.vtk"
     assert main(["export", str(CASE), "--format", "vtk", "-o", str(vtk)]) == 0

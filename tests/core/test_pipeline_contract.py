@@ -44,7 +44,7 @@ def test_every_case_exports_fold(case, tmp_path, capsys):
     doc = json.loads(out.read_text())
     pts = np.asarray(doc["vertices_coords"])
     assert pts.ndim == 2 and pts.shape[1] == 3 and np.isfinite(pts).all()
-    faces = np.asarray(doc["faces_vertices"])
+    faces = np.concatenate(doc["faces_vertices"])  # triangles, quads and link polygons
     assert faces.min() >= 0 and faces.max() < len(pts)
     assert len(doc["file_frames"]) == 2
     # a fold angle of 20 deg folds something: not every interior edge is flat
