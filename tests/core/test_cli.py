@@ -137,3 +137,24 @@ def test_list_and_run_by_name_from_another_folder(tmp_path, capsys, monkeypatch)
     assert main(["list"]) == 2
     err = capsys.readouterr().err
     assert "no cases folder found; looked in" in err and str(tmp_path / "cases") in err
+
+
+def test_stage_bar_on_stderr_and_off_when_quiet(capsys, monkeypatch):
+    """RunContext.stage: a tqdm bar of the stages on stderr (shown after
+    STAGE_BAR_DELAY_S), nothing at all with progress=False."""
+    from origami_core import pipeline
+    from origami_core.pipeline import RunContext
+
+    monkeypatch.setattr(pipeline, "STAGE_BAR_DELAY_S", 0.0)
+    ctx = RunContext(label="demo")
+    ctx.stage("first", total=2)
+    ctx.stage("second")
+    ctx.stage("writing outputs")  # one more than announced: the total grows
+    assert ctx._bar.total == 3
+    ctx.close()
+    err = capsys.readouterr().err
+    assert "demo" in err and "stages done" in err and "second" in err
+    quiet = RunContext(progress=False)
+    quiet.stage("first", total=2)
+    quiet.close()
+    assert capsys.readouterr().err == ""
