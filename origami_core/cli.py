@@ -102,12 +102,48 @@ def _params_text(case: Case, limit: int = 300) -> str:
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
+def radians_warning(case: Case) -> str | None:
+    """A one-line warning when every nonzero ``*_deg`` value of a case (params and sweep)
+    is below 2 pi: the angles look like radians.  None otherwise."""
+    import math
+
+    values: list[float] = []
+
+    def collect(v: object) -> None:
+        if isinstance(v, bool):
+            return
+        if isinstance(v, int | float):
+            values.append(abs(float(v)))
+        elif isinstance(v, list | tuple):
+            for x in v:
+                collect(x)
+        elif isinstance(v, dict):
+            for key in ("start", "stop"):
+                collect(v.get(key))
+
+    keys = []
+    for table in (case.params, case.sweep):
+        for key, v in table.items():
+            if key.endswith("_deg"):
+                keys.append(key)
+                collect(v)
+    nonzero = [v for v in values if v > 0]
+    if nonzero and max(nonzero) < 2 * math.pi:
+        return (f"spaced-origami: warning: every angle of case '{case.name}' "
+                f"({', '.join(sorted(set(keys)))}) is below 2 pi; *_deg keys are in degrees, "
+                "not radians (running as given)")
+    return None
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     import time
 
     t0 = time.perf_counter()
     _import_pipelines(args)
     case = load_case(_resolve_case(args.case))
+    warning = radians_warning(case)
+    if warning:
+        print(warning, file=sys.stderr)
     try:
         if case.sweep:
             from .sweeps import run_sweep

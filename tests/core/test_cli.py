@@ -158,3 +158,18 @@ def test_stage_bar_on_stderr_and_off_when_quiet(capsys, monkeypatch):
     quiet.stage("first", total=2)
     quiet.close()
     assert capsys.readouterr().err == ""
+
+
+def test_angles_that_look_like_radians_warn_and_run_on(tmp_path, capsys):
+    from origami_core.cases import load_case
+    from origami_core.cli import radians_warning
+
+    p = tmp_path / "r.toml"
+    p.write_text('[case]\npipeline = "kinematics"\n[params]\ngamma_deg = 1.047\n'
+                 "eta_deg = 0.785\n[sweep]\neta_deg = [0.0, 0.5]\n")
+    assert "below 2 pi" in radians_warning(load_case(p))
+    q = tmp_path / "d.toml"
+    q.write_text('[case]\npipeline = "kinematics"\n[params]\ngamma_deg = 60.0\n'
+                 "eta_deg = 0.785\n")
+    assert radians_warning(load_case(q)) is None
+    assert radians_warning(load_case(CASE)) is None
