@@ -135,6 +135,16 @@ def radians_warning(case: Case) -> str | None:
     return None
 
 
+def _valid(case: Case) -> bool:
+    from .cases import parse_params
+
+    try:
+        parse_params(get_pipeline(case.pipeline).Params, case.params)
+    except ValueError:
+        return False
+    return True
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     import time
 
@@ -142,7 +152,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     _import_pipelines(args)
     case = load_case(_resolve_case(args.case))
     warning = radians_warning(case)
-    if warning:
+    if warning and _valid(case):  # a rejected case gets its one-line error only
         print(warning, file=sys.stderr)
     try:
         if case.sweep:
