@@ -488,9 +488,11 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
                   path(float(eta), kb=p.sens_sheet_bending))
                  for eta in p.etas if not _is_double_branch(eta)]
     if p.readings:  # the eta != 90 deg paths under the other readings (readings table)
+        # merlin_rigid_sheets is left out: its stiff bars leave a residual floor above tol
+        # even at x 100 (the first increment never converges; docs/mechanics.md)
         runs += [(f"eta={np.rad2deg(eta):g},{name}", float(eta), 1.0,
                   path(float(eta), reading=name))
-                 for name in READINGS if name != "paper"
+                 for name in READINGS if name not in ("paper", "merlin_rigid_sheets")
                  for eta in p.etas if not _is_double_branch(eta)]
     if any(_is_double_branch(e) for e in p.etas):
         for f in (p.E_factors[::2] if quick else p.E_factors):

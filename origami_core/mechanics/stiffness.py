@@ -396,8 +396,8 @@ class EtaStarSearch:
         """(eta* [rad], K* [N/m]) as :meth:`star`, but the grid is walked outwards from
         ``guess`` [rad] and stops at the first K_x = K_y sign change between neighbouring
         grid points: the same grid and interpolation, so the same crossing wherever it is
-        the one nearest ``guess`` (a few solves instead of the whole grid).  The whole
-        grid (:meth:`star`) where none is found."""
+        the one nearest ``guess`` (a few solves instead of the whole grid); NaN where the
+        whole grid has none, :meth:`star` where a grid point does not mesh."""
         grid = self.grid[1::2] if coarse else self.grid
         order = np.argsort(np.abs(grid - guess), kind="stable")
         g: dict[int, float] = {}
@@ -415,7 +415,7 @@ class EtaStarSearch:
                                          np.array([Kx[lo], Kx[hi]]) / np.exp(
                                              [g[lo], g[hi]]), window=(0.0, np.pi))
                     return ip.eta, ip.K
-        return self.star(coarse=coarse, **over)
+        return np.nan, np.nan  # every grid point walked: no crossing (as star would say)
 
     def exponent(self, name: str, factors: Array, rows: list[tuple[str, str, float, float]],
                  tag: str = "", near: float | None = None, **over) -> float:
