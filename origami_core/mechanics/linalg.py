@@ -51,6 +51,9 @@ BAND_MAX_FLOPS = 1.5e11  # banded Cholesky (n kd^2) considered up to this cost (
 BAND_MAX_BYTES = 1e9  # ... and this band storage (kd + 1) n 8 bytes
 PROBE_FLOPS = 2e8  # "auto" above this banded cost: time banded and SuperLU once, keep the faster
 DENSE_MAX_FLOPS = 1.5e9  # dense LU fallback (n^3/3) of a failed banded Cholesky up to this
+# the probe does not time banded where n kd^2 exceeds this many times PARDISO's own count of
+# its factorisation flops (7 layers: banded 3.4 s against PARDISO 0.28 s, 12x)
+PROBE_SKIP_RATIO = 8.0
 
 
 class Factorization:
@@ -179,8 +182,9 @@ class _Pardiso:
         ps = self.ps = pypardiso.PyPardisoSolver(mtype=-2)
         ps.libmkl.MKL_Set_Num_Threads(BLAS_THREADS)
         for i, v in ((1, 1), (2, 2), (10, 8), (11, 0), (13, 0), (21, 1), (24, 0), (12, 0),
-                     (56, 1)):  # own iparm; METIS; perturbation 1e-8; no scaling; pivots kept
-            ps.set_iparm(i, v)
+                     (56, 1), (19, -1)):  # own iparm; METIS; perturbation 1e-8; no scaling;
+            ps.set_iparm(i, v)           # pivots kept; count the factorisation's flops
+        self.flops = np.inf  # of the numeric factorisation, from the analysis
         self.n = n
         indptr = np.searchsorted(rows, np.arange(n + 1))  # rows sorted: the data is CSR
         self.diag_ok = bool(np.all(rows[indptr[:-1]] == cols[indptr[:-1]])) if n else True
@@ -240,6 +244,8 @@ class _Pardiso:
         if not self.analysed:
             self._call(11, z, 1)
             self.analysed = True
+            mf = int(self.ps.iparm[18])  # iparm(19): MFLOPS of the factorisation
+            self.flops = 1e6 * mf if mf > 0 else np.inf
         self._call(22, z, mnum)
         iparm = self.ps.iparm
         return int(iparm[22]) == 0, int(iparm[13])  # iparm(23) negative pivots, (14) perturbed
@@ -385,13 +391,19 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
     with blas_threads(BLAS_THREADS):
         if method != "probe":
             return _factorize(lay, asm, data, what, rcond, method, reuse_buffer)
+        route = sparse_route()
+        if route == "pardiso":  # PARDISO counts its factorisation flops in the analysis
+            pd, _ = lay.pardiso(reuse_buffer)
+            fp = _factorize(lay, asm, data, what, rcond, route, reuse_buffer)
+            if fp.method == "pardiso" and lay.n * lay.kd**2 > PROBE_SKIP_RATIO * pd.flops:
+                lay.choice, lay.probe_s = "pardiso", {}
+                return fp  # banded would cost PROBE_SKIP_RATIO x more flops: not timed
         t0 = time.perf_counter()
         fb = _factorize(lay, asm, data, what, rcond, "banded", reuse_buffer)
         t1 = time.perf_counter()
         if fb.method != "banded-cholesky":  # not positive definite: it was SuperLU anyway
             lay.choice = "superlu"
             return fb
-        route = sparse_route()
         fs = _factorize(lay, asm, data, what, rcond, route, reuse_buffer)
         t2 = time.perf_counter()
         tb, ts = t1 - t0, t2 - t1

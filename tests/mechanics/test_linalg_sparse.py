@@ -91,3 +91,21 @@ def test_auto_works_without_the_optional_solvers(stack_tangent, monkeypatch):
     fac = la.factorize_data(asm2, data)
     assert set(lay.probe_s) == {"banded", "superlu"}
     assert fac.method in ("banded-cholesky", "superlu")
+
+
+def test_auto_skips_the_banded_probe_where_pardiso_counts_far_fewer_flops(stack_tangent,
+                                                                         monkeypatch):
+    pytest.importorskip("pypardiso")
+    import origami_core.mechanics.linalg as la
+
+    _, data, asm = stack_tangent
+    for ratio, expect in ((0.0, set()), (1e30, {"banded", "pardiso"})):
+        asm2 = type(asm).__new__(type(asm))
+        asm2.__dict__.update({k: v for k, v in asm.__dict__.items() if k != "_layouts"})
+        asm2._layouts = la._Layouts(asm2)
+        monkeypatch.setattr(la, "PROBE_FLOPS", 0.0)  # force the probe on this small pattern
+        monkeypatch.setattr(la, "PROBE_SKIP_RATIO", ratio)
+        fac = la.factorize_data(asm2, data, reuse_buffer="p")
+        assert set(asm2._layouts.probe_s) == expect
+        if not expect:
+            assert fac.method == "pardiso" and asm2._layouts.choice == "pardiso"
