@@ -58,12 +58,20 @@ def sensitivity_figure(ds, eta_paper: float, K_paper: float):
     fig, ax = plt.subplots(figsize=(10, 5.5), layout="constrained")
     runs = [str(r) for r in ds.run.values]
     k_run = 0
+    groups: list[list] = []  # [eta, K, numbers]: runs within 1.5 deg and 6 % share a label
     for r, e, k in zip(runs, ds.sens_eta_star.values, ds.sens_K_star.values, strict=True):
         if np.isfinite(e) and np.isfinite(k):
             k_run += 1
             ax.semilogy(e, k, "o", color=f"C{k_run % 10}", label=f"{k_run}: {r}")
-            ax.annotate(str(k_run), (e, k), fontsize=8, xytext=(3, 3),
-                        textcoords="offset points")
+            near = next((g for g in groups if abs(g[0] - e) < 1.5
+                         and abs(np.log(g[1] / k)) < 0.06), None)
+            if near is None:
+                groups.append([e, k, [k_run]])
+            else:
+                near[2].append(k_run)
+    for e, k, numbers in groups:
+        ax.annotate(",".join(map(str, numbers)), (e, k), fontsize=8, xytext=(3, 3),
+                    textcoords="offset points")
     ax.semilogy(eta_paper, K_paper, "k*", ms=14, label="paper (eta*, K*)", zorder=5)
     ax.set(xlabel="eta* [deg]", ylabel="K* [N m$^{-1}$]")
     ax.set_title("Sensitivity of eta*, K* to open modelling choices (cf. paper Fig. "
