@@ -93,7 +93,10 @@ def test_no_claim_reads_back_a_case_file_input():
         params = tomllib.loads(path.read_text()).get("params", {})
         pkeys = set(case_keys(get_pipeline(load_case(path).pipeline).Params)) | set(params)
         names = {k.removesuffix("_deg") for k in pkeys}
-        if c.key.split("/")[0] in pkeys or c.key in names:
+        parts = c.key.split("/")
+        # "input/i" indexes an input list; a deeper path ("readings/<name>/K") is a table
+        # the run computed under the same top-level name
+        if c.key in pkeys or c.key in names or (len(parts) == 2 and parts[0] in pkeys):
             bad.append(c.id)
     assert not bad
 

@@ -70,6 +70,22 @@ CLAIMS: list[Claim] = [
                  "linear model found 2e3..5.5e4 N/m (PAPER_NOTES); " + _OPEN,
           others=_others("K_star_N_per_m"), figure="stiffness_vs_eta.png",
           paper_figure="Fig. Stiffness(b)"),
+    Claim(id="mechanics.K_star_rigid_sheets", text="isotropic stiffness K*_xy = 6.9e4 N/m "
+          "with rigid sheets (only the creases and the links deform)", where=_S,
+          case="stiffness", key="readings/rigid_sheets/K_star_N_per_m", kind="reading",
+          paper_value=6.9e4, printed=r"6.9\times10^4", quote=_Q_K, abs_tol=0.05e4,
+          tol_basis="printed to two figures: +-0.05e4 N/m", unit="N/m",
+          reading="sheets = 'rigid' (stiffness): the sheets' bars and bending hinges x 1e5, "
+                  "the paper's Eq. FBStiffness / BarArea for creases and links; the paper "
+                  "does not say its sheets deform",
+          others=(("default (elastic sheets, Eq. BarArea as printed)", "K_star_N_per_m"),
+                  ("bar_area = 'merlin'", "readings/merlin/K_star_N_per_m"),
+                  ("bar_area = 'merlin', sheets = 'rigid'",
+                   "readings/merlin_rigid_sheets/K_star_N_per_m")),
+          reason="{readings/rigid_sheets/K_star_N_per_m:.3g} N/m at eta* = "
+                 "{readings/rigid_sheets/eta_star_deg:.1f} deg under this reading (the "
+                 "magnitude, not eta* = 56 deg or the exponents: docs/mechanics.md, Readings)",
+          figure="stiffness_vs_eta.png", paper_figure="Fig. Stiffness(b)"),
     Claim(id="mechanics.K_max", text="highest K_xy among the polar plots 1.1e5 N/m", where=_S,
           case="stiffness", key="K_xy_max_N_per_m", paper_value=1.1e5, printed=r"1.1\times10^5",
           quote=_Q_K, abs_tol=0.05e5, tol_basis="printed to two figures: +-0.05e5 N/m",
