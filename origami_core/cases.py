@@ -37,7 +37,7 @@ from typing import Any
 from .validation import ParameterError, check_range, check_run_name
 
 __all__ = ["CaseError", "Case", "param", "parse_params", "load_case", "case_keys", "check_range",
-           "check_run_name", "DEFAULT_FLOAT_LIMIT", "DEFAULT_COUNT_LIMIT"]
+           "check_run_name", "DEFAULT_FLOAT_LIMIT", "DEFAULT_COUNT_LIMIT", "params_type_hints"]
 
 #: Magnitude limit of a float parameter declared without ``hi`` (a safety net: every
 #: declared parameter has its own physical ``hi``; this only keeps 1e308 out of a new one).
@@ -163,7 +163,7 @@ def _check_bounds(name: str, value: Any, meta: typing.Mapping[str, Any]) -> None
 
 
 @functools.lru_cache(maxsize=256)
-def _type_hints(cls: type) -> dict[str, Any]:
+def params_type_hints(cls: type) -> dict[str, Any]:
     """``typing.get_type_hints`` of a Params class (evaluated once per class)."""
     return typing.get_type_hints(cls)
 
@@ -176,7 +176,7 @@ def parse_params(cls: type, mapping: dict[str, Any] | None, where: str = "params
     """
     mapping = dict(mapping or {})
     keys = case_keys(cls)
-    hints = _type_hints(cls)
+    hints = params_type_hints(cls)
     kwargs: dict[str, Any] = {}
     for key, value in mapping.items():
         if key not in keys:

@@ -231,9 +231,9 @@ def parameter_rows(pipe_cls: type) -> list[dict[str, str]]:
     Angles are shown as their ``*_deg`` keys in degrees; a number without a unit is
     dimensionless ("1"); strings and switches have the unit "-".
     """
-    from .cases import _type_hints, case_keys
+    from .cases import case_keys, params_type_hints
 
-    hints = _type_hints(pipe_cls.Params)
+    hints = params_type_hints(pipe_cls.Params)
     rows = []
     for key, f in case_keys(pipe_cls.Params).items():
         meta = dict(f.metadata)

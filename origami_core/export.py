@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .runner import _atomic
+from .runner import write_atomic
 from .stack import Stack, StackState
 
 __all__ = ["stack_mesh", "fold_mesh", "FoldMesh", "fold_document", "check_fold", "write_fold",
@@ -416,7 +416,7 @@ def check_fold(doc: dict, planar_tol: float = 1e-9) -> list[str]:
 def write_fold(path: str | Path, stack: Stack, theta: float, frames: int = 10) -> None:
     """Write a FOLD file atomically."""
     doc = fold_document(stack, theta, frames)
-    _atomic(Path(path), lambda p: p.write_text(json.dumps(doc)))
+    write_atomic(Path(path), lambda p: p.write_text(json.dumps(doc)))
 
 
 def write_vtk(path: str | Path, state: StackState) -> None:
@@ -430,4 +430,4 @@ def write_vtk(path: str | Path, state: StackState) -> None:
     def write(tmp: Path) -> None:
         meshio.write(str(tmp), mesh, file_format="vtk")
 
-    _atomic(path, write)
+    write_atomic(path, write)

@@ -49,6 +49,7 @@ __all__ = [
     "run_case",
     "write_dataset",
     "write_json",
+    "write_atomic",
     "RunExistsError",
     "RunLockedError",
     "import_pipeline",
@@ -177,7 +178,7 @@ def _follow_umask(path: Path) -> None:
     os.chmod(path, mode & ~_umask())
 
 
-def _atomic(path: Path, write: Callable[[Path], Any]) -> None:
+def write_atomic(path: Path, write: Callable[[Path], Any]) -> None:
     """Write through a temporary file in the same folder, then rename over ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -288,7 +289,7 @@ def swap_in(staging: Path, run_dir: Path) -> None:
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Atomically write ``data`` as indented JSON (numpy scalars converted)."""
-    _atomic(Path(path), lambda p: p.write_text(json.dumps(_jsonable(data), indent=2) + "\n"))
+    write_atomic(Path(path), lambda p: p.write_text(json.dumps(_jsonable(data), indent=2) + "\n"))
 
 
 def write_dataset(path: Path, ds: Any) -> None:
@@ -299,7 +300,7 @@ def write_dataset(path: Path, ds: Any) -> None:
             ds.attrs[key] = int(value)
         elif isinstance(value, dict | list | tuple) or value is None:
             ds.attrs[key] = json.dumps(_jsonable(value))
-    _atomic(Path(path), lambda p: ds.to_netcdf(p, engine="h5netcdf", invalid_netcdf=True))
+    write_atomic(Path(path), lambda p: ds.to_netcdf(p, engine="h5netcdf", invalid_netcdf=True))
 
 
 def _params_attrs(params: Any) -> str:

@@ -17,8 +17,8 @@ from origami_core import (
     sway_branches,
 )
 from origami_core.kinematics import locking_angle_grid
+from origami_core.kinematics_pipeline import design_fraction, flat_foldable_lower_edge
 from origami_core.packing import packing_ratio_grid
-from origami_core.pipelines import design_fraction, flat_foldable_lower_edge
 
 deg = np.deg2rad
 CELL = MiuraCell(0.04, 0.04, deg(60))  # Sec. 4.1: a = b = 4 cm, gamma = 60 deg
