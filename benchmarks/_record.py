@@ -12,6 +12,7 @@ import datetime
 import io
 import shlex
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -58,3 +59,15 @@ def record(area: str, title: str, smoke: bool, note: str = "") -> Iterator[None]
         "```text", buf.getvalue().rstrip(), "```", ""])
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / f"{area}.md").write_text(text)
+
+
+def best(fn, n: int = 5, warmup: bool = True) -> float:
+    """Best-of-``n`` wall time [s] of ``fn()`` (after one untimed call if ``warmup``)."""
+    if warmup:
+        fn()
+    ts = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return min(ts)

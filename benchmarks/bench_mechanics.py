@@ -37,6 +37,7 @@ import time
 
 import numpy as np
 import scipy.sparse.linalg as spla
+from _record import best  # benchmarks/ is the script folder
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from origami_core import Link, MiuraCell
@@ -48,17 +49,6 @@ from origami_core.stack import Stack
 from origami_core.threads import blas_threads
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
-
-
-def best(fn, n: int = 5) -> float:
-    """Best-of-n wall time [s] of fn()."""
-    fn()
-    ts = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return min(ts)
 
 
 def _sheet_setup(n_cells: int):

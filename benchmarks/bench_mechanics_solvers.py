@@ -24,6 +24,7 @@ import sys
 import time
 
 import numpy as np
+from _record import best as best_time  # benchmarks/ is the script folder
 
 from origami_core import Link, MiuraCell
 from origami_core.mechanics import mesh_sheet, mgdcm
@@ -54,13 +55,8 @@ def methods() -> list[str]:
 
 
 def best(fn, n: int) -> float:
-    """Best-of-n wall time [s] of fn()."""
-    ts = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return min(ts)
+    """Best-of-n wall time [s] of fn(), no warm-up call (the first factorisation counts)."""
+    return best_time(fn, n, warmup=False)
 
 
 def tangent_table(n_layers: int, n_cells: int, reps: int) -> None:
