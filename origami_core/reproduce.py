@@ -332,6 +332,32 @@ def _status_class(status: str) -> str:
     return "pass" if status == "pass" else "fail"
 
 
+_GREEK = {"eta": "η", "gamma": "γ", "theta": "θ", "beta": "β", "alpha": "α",
+          "lambda": "λ", "pi": "π", "rho": "ρ", "kappa": "κ", "sigma": "σ", "epsilon": "ε",
+          "in": "∈", "approx": "≈", "leq": "≤", "geq": "≥"}
+
+
+def tex_html(text: str) -> str:
+    """A paper sentence's LaTeX as readable, escaped HTML: the few constructs the quotes
+    use (degrees, x 10^n, fractions, super/subscripts, Greek letters, figure references).
+
+    >>> tex_html(r"$\\eta=56^{\\circ}$ and $6.9\\times10^4$ N/m, $w^{\\frac{4}{3}}$")
+    'η=56° and 6.9×10<sup>4</sup> N/m, w<sup>4/3</sup>'
+    """
+    t = html.escape(text)
+    t = re.sub(r"(?:Figs?\.)?~?\\ref\{fig:([^{}]*)\}", r"Fig. \1", t)
+    t = re.sub(r"\\frac\{([^{}]*)\}\{([^{}]*)\}", r"\1/\2", t)
+    t = re.sub(r"\^\{?\\circ\}?", "°", t)
+    t = re.sub(r"\\times\s*", "×", t)
+    t = re.sub(r"\^\{([^{}]*)\}", r"<sup>\1</sup>", t)
+    t = re.sub(r"\^(-?\w|\*)", r"<sup>\1</sup>", t)
+    t = re.sub(r"_\{([^{}]*)\}", r"<sub>\1</sub>", t)
+    t = re.sub(r"_(\w)", r"<sub>\1</sub>", t)
+    t = re.sub(r"\\(?:textit|emph)\{([^{}]*)\}", r"<i>\1</i>", t)
+    t = re.sub(r"\\([a-zA-Z]+)\s?", lambda m: _GREEK.get(m.group(1), m.group(1)), t)
+    return t.replace("$", "").replace("~", " ").replace("--", "–")
+
+
 def _html(rows, rep_rows, runs, broken, quick, head) -> str:
     e = html.escape
     md = re.compile(r"\*\*(.+?)\*\*")
@@ -353,7 +379,7 @@ def _html(rows, rep_rows, runs, broken, quick, head) -> str:
         for r in sec:
             claim = [e(r["text"])]
             if r["quote"]:
-                claim.append(f"<blockquote>{e(r['quote'])}</blockquote>")
+                claim.append(f"<blockquote>{tex_html(r['quote'])}</blockquote>")
             if r["reading"]:
                 claim.append(f"<div class='note'><b>reading:</b> {e(r['reading'])}</div>")
             for o in r["others"]:
@@ -366,7 +392,7 @@ def _html(rows, rep_rows, runs, broken, quick, head) -> str:
                                        if r["tol_basis"] else "")
             body.append(
                 f"<tr><td><b>{e(r['id'])}</b><br>{e(r['kind'])}</td><td>{''.join(claim)}</td>"
-                f"<td>{e(r['where'])}</td><td>{e(_paper_cell(r))}</td>"
+                f"<td>{e(r['where'])}</td><td>{tex_html(_paper_cell(r))}</td>"
                 f"<td>{e(_ours(r))}</td><td>{tol}</td>"
                 f"<td class='{_status_class(r['status'])}'>{e(r['status'])}</td>"
                 f"<td>{_html_figure(r)}</td></tr>")

@@ -128,3 +128,13 @@ def test_reason_templates_fill_from_the_run_and_flag_what_is_missing():
     assert render_reason("{a:.2f} {b/1:.0f} {d/x=1/y:g} {n}", s) == "1.23 2 3 n/a"
     assert render_reason("{other/a:.1f}", {}, {"other": s}) == "1.2"
     assert render_reason("{nope}", s).startswith(MISSING)
+
+
+def test_quotes_render_without_raw_latex():
+    """REPORT.html shows each quote as text: no backslash commands, braces or $ left."""
+    from origami_core.reproduce import tex_html
+
+    for c in CLAIMS:
+        if c.quote:
+            shown = tex_html(c.quote)
+            assert not any(ch in shown for ch in "\\{}$"), (c.id, shown)
