@@ -273,9 +273,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     _import_pipelines(args)
     case = load_case(_resolve_case(args.case))
-    pipe = get_pipeline(case.pipeline)
-    if not hasattr(pipe, "stack"):
-        raise CaseError(f"pipeline '{case.pipeline}' has no stack geometry to export")
+    pipe = get_pipeline(case.pipeline)  # a Pipeline: every one has a stack to export
     stack = pipe.stack(parse_params(pipe.Params, case.params))
     # the default is the (safe, one-component) case name inside the working folder
     out = Path(args.output) if args.output else Path.cwd() / f"{case.name}.{args.format}"

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from .cases import Case, CaseError, load_case, parse_params
-from .pipeline import PipelineResult, RunContext
+from .pipeline import Pipeline, PipelineResult, RunContext
 
 __all__ = [
     "RunContext",
@@ -89,10 +89,9 @@ def import_pipeline(spec: str) -> str:
                         f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
                         ) from exc
     name = getattr(cls, "name", None)
-    if not isinstance(cls, type) or not all(hasattr(cls, a) for a in ("Params", "run")) \
-            or not isinstance(name, str):
-        raise CaseError(f"--import-pipeline {spec} is not a pipeline class "
-                        "(needs name, Params and run)")
+    if not (isinstance(cls, type) and issubclass(cls, Pipeline)) or not isinstance(name, str):
+        raise CaseError(f"--import-pipeline {spec} is not a pipeline class (a subclass of "
+                        "origami_core.pipeline.Pipeline)")
     _IMPORTED[name] = spec
     return name
 
@@ -148,6 +147,8 @@ def get_pipeline(name: str) -> Any:
     cls = found[name]
     if isinstance(cls, Exception):
         raise CaseError(f"pipeline '{name}' could not be loaded: {cls}")
+    if not (isinstance(cls, type) and issubclass(cls, Pipeline)):
+        raise CaseError(f"pipeline '{name}' is not a subclass of origami_core.pipeline.Pipeline")
     return cls()
 
 

@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from .cases import Case, CaseError, case_keys, parse_params
+from .pipeline import Pipeline
 from .runner import (
     RunContext,
     RunExistsError,
@@ -254,10 +255,8 @@ def _dask_client(address: str):
         raise CaseError(f"cannot reach the dask scheduler at {address}: {msg}") from exc
 
 
-def _is_vectorised(pipe: Any) -> bool:
-    if hasattr(type(pipe), "supports_grid"):
-        return bool(type(pipe).supports_grid())
-    return hasattr(pipe, "run_grid")
+def _is_vectorised(pipe: Pipeline) -> bool:
+    return type(pipe).supports_grid()
 
 
 def run_sweep(case: Case, out: str | Path = "runs", *, force: bool = False, quick: bool = False,

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import xarray as xr
 
 from origami_core.cases import param
-from origami_core.pipeline import PipelineResult
+from origami_core.pipeline import Pipeline, PipelineResult
 from origami_core.validation import ConvergenceError
 
 
@@ -22,7 +22,7 @@ class SlowParams:
                                  hi=1000)
 
 
-class Slow:
+class Slow(Pipeline):
     name = "slow"
     description = "test pipeline: y = x^2 after a delay"
     Params = SlowParams
