@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["ParameterError", "ConvergenceError", "check_range", "check_count",
-           "check_positive", "check_finite", "check_run_name", "RUN_NAME_MAX"]
+           "check_positive", "check_run_name", "RUN_NAME_MAX"]
 
 #: Longest run name (one path component; file systems allow 255 bytes).
 RUN_NAME_MAX = 100
@@ -75,13 +75,6 @@ def check_range(
         u = f" {unit}" if unit else ""
         raise ParameterError(f"{name} = {shown:g}{u} is outside the allowed range "
                              f"{_interval(lo, hi, lo_open, hi_open, unit)}")
-
-
-def check_finite(name: str, value: ArrayLike, unit: str = "") -> NDArray[np.float64]:
-    """Return ``value`` as a float array after checking every element is finite."""
-    arr = np.asarray(value, dtype=float)
-    check_range(name, arr, -np.inf, np.inf, lo_open=True, hi_open=True, unit=unit)
-    return arr
 
 
 def check_positive(name: str, value: ArrayLike, unit: str = "") -> NDArray[np.float64]:
