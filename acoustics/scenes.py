@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from origami_core.validation import check_range
 
 from .fields import Field, PlaneWave
+from .plates import PlateDynamics
 
 __all__ = ["Circle", "Polygon", "Medium", "Plate", "Scene", "rigid_cylinder", "point_in_polygon"]
 
@@ -110,14 +111,18 @@ class Plate:
     """A thin sound-hard plate along a polyline ((k, 2) [m]), meshed as an interior crack.
 
     ``ell``: transfer inertance ``M / rho0`` [m] of its perforation (pressure
-    jump ``p- - p+ = -i omega M u``), ``None`` for a rigid plate.  The plate has
+    jump ``p- - p+ = -i omega M u``), ``None`` for a hole-free plate.  The plate has
     zero thickness in the mesh; its real thickness enters through ``ell`` and
-    the effective-medium formulas.
+    the effective-medium formulas.  ``dynamics``: the plate itself moves, in
+    parallel with the holes (:class:`acoustics.plates.PlateDynamics`: the crack
+    carries ``1 / (ell_eff - crack_offset)``, frequency-dependent with a panel
+    resonance); ``None``: the plate is rigid (no coupling at all without holes).
     """
 
     points: tuple[tuple[float, float], ...]
     ell: float | None = None
     name: str = "plate"
+    dynamics: PlateDynamics | None = None
 
     def __post_init__(self) -> None:
         v = np.asarray(self.points, float)
@@ -125,6 +130,21 @@ class Plate:
             raise ValueError(f"Plate {self.name}: points must be (k >= 2, 2), got {v.shape}")
         if self.ell is not None:
             check_range(f"Plate {self.name} ell", self.ell, 0.0, lo_open=True, unit="m")
+        if self.dynamics is not None and not isinstance(self.dynamics, PlateDynamics):
+            raise ValueError(f"Plate {self.name}: dynamics must be a PlateDynamics or None, "
+                             f"got {type(self.dynamics).__name__}")
+
+    @property
+    def coupled(self) -> bool:
+        """Whether the two faces are coupled (holes or a moving plate)."""
+        return self.ell is not None or self.dynamics is not None
+
+    def jump_weight(self, k: float) -> complex:
+        """Crack coupling ``1 / ell`` [1/m] at wavenumber ``k`` [rad/m] (holes and, with
+        :attr:`dynamics`, the moving plate beside them); 0 for a rigid hole-free plate."""
+        if self.dynamics is None:
+            return 0.0 if self.ell is None else 1.0 / self.ell
+        return self.dynamics.jump_weight(self.ell, k)
 
     @property
     def array(self) -> Array:

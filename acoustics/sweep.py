@@ -1,8 +1,10 @@
 """Frequency sweeps on one assembled system: matrices once, few factorisations, shared subspace.
 
-:class:`~acoustics.solve.HelmholtzSystem` assembles ``A(k) = sum_p k^p C_p``
+:class:`~acoustics.solve.HelmholtzSystem` assembles ``A(k) = sum_p g_p(k) C_p``
 from frequency-independent matrices (``C_0 = K + J``, ``C_2 = -M``, ``C_1 = -i B``
-for the absorbing boundary; the PML stretch does not depend on the frequency).
+for the absorbing boundary with ``g_p = k^p``; the PML stretch does not depend on
+the frequency; plates with a panel resonance add unit jump matrices with their
+scalar coefficient ``g(k)``, :class:`~acoustics.plates.JumpCoefficient`).
 :class:`MatrixFamily` puts the ``C_p`` on one sparsity pattern, permuted once
 by the fill-reducing ordering SuperLU picks at the first factorisation, so a
 new frequency costs one vector operation to form ``A(k)`` and a numeric
@@ -64,6 +66,7 @@ from origami_core.threads import single_threaded_blas
 from origami_core.validation import check_range
 
 from .fields import Field
+from .plates import JumpCoefficient, term_coefficient
 from .solve import HelmholtzSystem, SolverOptions
 
 __all__ = ["SweepResult", "MatrixFamily", "sweep", "anchor_indices", "METHODS"]
@@ -124,7 +127,13 @@ class _Factor:
 
 
 class MatrixFamily:
-    """``A(k) = sum_p k^p C_p`` on one sparsity pattern, with one fill-reducing ordering.
+    """``A(k) = sum_p g_p(k) C_p`` on one sparsity pattern, with one fill-reducing ordering.
+
+    ``terms`` (:meth:`~acoustics.solve.HelmholtzSystem.matrix_terms`): integer keys
+    ``p`` have ``g_p = k^p``, :class:`~acoustics.plates.JumpCoefficient` keys (plates
+    with a panel resonance) ``g_p = p(k)``; every consumer of the terms (this
+    class, the recycled method's Galerkin blocks) combines them with
+    :func:`~acoustics.plates.term_coefficient`, so each ``A(k)`` is exact.
 
     The first :meth:`factorise` orders ``A(k)`` with ``opts.permc_spec``
     (symmetric mode, diagonal threshold pivoting: see
@@ -133,7 +142,8 @@ class MatrixFamily:
     natural ordering on the permuted matrix (same fill, no ordering cost).
     """
 
-    def __init__(self, terms: dict[int, sparse.spmatrix], opts: SolverOptions):
+    def __init__(self, terms: dict[int | JumpCoefficient, sparse.spmatrix],
+                 opts: SolverOptions):
         mats = {p: sparse.csr_matrix(c) for p, c in terms.items()}
         for c in mats.values():
             c.sum_duplicates()
@@ -156,8 +166,8 @@ class MatrixFamily:
         self.perm = self.iperm = None
         self._pdata = self._pindptr = self._pindices = None
 
-    def _combine(self, data: dict[int, CArray], k: float) -> CArray:
-        return sum((k ** p) * d for p, d in data.items())
+    def _combine(self, data: dict[int | JumpCoefficient, CArray], k: float) -> CArray:
+        return sum(term_coefficient(p, k) * d for p, d in data.items())
 
     def matrix(self, k: float) -> sparse.csr_matrix:
         """``A(k)`` (CSR, original ordering)."""
@@ -312,7 +322,7 @@ class _Basis:
     absorbing-boundary) rows only (16 % of the cloak's unknowns).
     """
 
-    def __init__(self, terms: dict[int, sparse.csr_matrix], B: CArray, observe,
+    def __init__(self, terms: dict[int | JumpCoefficient, sparse.csr_matrix], B: CArray, observe,
                  max_size: int):
         n = B.shape[0]
         self.terms = terms
@@ -343,7 +353,7 @@ class _Basis:
 
     def reduced(self, k: float) -> CArray:
         m = self.m
-        return sum((k ** p) * g[:m, :m] for p, g in self.G.items())
+        return sum(term_coefficient(p, k) * g[:m, :m] for p, g in self.G.items())
 
     def add(self, Z: CArray, open_cols: NDArray[np.int64], drop: float = 1e-10,
             B_open: CArray | None = None) -> int:
