@@ -31,7 +31,7 @@ from scipy.linalg import get_lapack_funcs
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from ..threads import blas_threads
-from ..validation import ParameterError
+from ..validation import ParameterError, check_count
 from .model import SparseAssembler
 
 __all__ = ["SingularStiffnessError", "Factorization", "factorize", "factorize_data",
@@ -59,20 +59,46 @@ PROBE_SKIP_RATIO = 8.0
 class Factorization:
     """A factorised tangent: ``solve(rhs)`` for (n,) or (n, k) right-hand sides.
 
-    ``method``: "dense-cholesky", "dense-lu", "banded-cholesky" or "superlu";
-    ``positive_definite``: True where a Cholesky factorisation succeeded (a stable
-    equilibrium), False where the LU fallback was needed, None where not tested.
+    ``method``: "dense-cholesky", "dense-lu", "banded-cholesky", "superlu", "superlu-nd"
+    or "pardiso"; ``positive_definite``: True where a Cholesky factorisation succeeded (a
+    stable equilibrium), False where the LU fallback was needed, None where not tested.
+    ``matvec``: ``K @ x`` in extended precision (``np.longdouble``) for the iterative
+    refinement of :meth:`solve`, attached by :func:`factorize_data` and :func:`factorize`.
     """
 
     def __init__(self, method: str, solve: Callable[[Array], Array],
-                 positive_definite: bool | None) -> None:
+                 positive_definite: bool | None,
+                 matvec: Callable[[NDArray[np.longdouble]], NDArray[np.longdouble]] | None
+                 = None) -> None:
         self.method = method
         self._solve = solve
         self.positive_definite = positive_definite
+        self.matvec = matvec
 
-    def solve(self, rhs: Array) -> Array:
-        """Solution of K u = rhs for (n,) or (n, k) right-hand sides (units of rhs / K)."""
-        return self._solve(np.asarray(rhs, dtype=float))
+    def solve(self, rhs: Array, refine: int = 0) -> Array:
+        """Solution of K u = rhs for (n,) or (n, k) right-hand sides (units of rhs / K).
+
+        ``refine``: steps of iterative refinement, x += K^-1 (rhs - K x) on this
+        factorisation, the residual computed in extended precision (``np.longdouble``, a
+        64-bit mantissa on x86) and rounded to double.  Each step reduces the forward error
+        by about cond(K) eps_double, to about eps_double + cond(K) eps_extended, so every
+        back-end converges to the same solution of the same (double) matrix: on the 7-layer
+        tangent the routes differ by 3e-9 unrefined (cond(K) ~ 1e7: a residual in double
+        cannot tell them apart, its rounding floor being 5e-11 |b|) and by <= 4e-13 after one
+        step (benchmarks/results/mechanics_solvers.md).  A step costs one extended-precision
+        matrix-vector product and one solve.
+        """
+        b = np.asarray(rhs, dtype=float)
+        x = self._solve(b)
+        if refine:  # (validated only here: solve is on the solvers' hot path)
+            steps = int(check_count("refine", refine, 0))
+            if self.matvec is None:
+                raise ValueError(f"refine = {refine}: this factorisation keeps no matrix")
+            xl, bl = x.astype(np.longdouble), b.astype(np.longdouble)
+            for _ in range(steps):
+                xl += self._solve((bl - self.matvec(xl)).astype(float))
+            x = xl.astype(float)
+        return x
 
 
 def _singular(what: str, ratio: float, rcond: float) -> SingularStiffnessError:
@@ -110,7 +136,29 @@ def factorize(K: sp.spmatrix, what: str = "stiffness", rcond: float = 1e-13,
             f"{what} matrix is exactly singular ({exc}): a mechanism or rigid-body "
             "motion is not constrained; add supports or lock creases") from exc
     _check_pivots(lu.U.diagonal(), what, rcond)
-    return Factorization("superlu", lu.solve, None)
+    return Factorization("superlu", lu.solve, None, _extended_matvec(lambda: K))
+
+
+def _extended_matvec(matrix: Callable[[], sp.spmatrix]
+                     ) -> Callable[[NDArray[np.longdouble]], NDArray[np.longdouble]]:
+    """``x -> K @ x`` in ``np.longdouble``, ``matrix()`` giving K (converted on first use,
+    so a factorisation that is never refined pays nothing)."""
+    held: list[sp.spmatrix] = []
+
+    def matvec(x: NDArray[np.longdouble]) -> NDArray[np.longdouble]:
+        if not held:
+            held.append(sp.csr_matrix(matrix(), dtype=np.longdouble))
+        return held[0] @ x
+    return matvec
+
+
+def _upper_matrix(asm: SparseAssembler, data: Array) -> sp.spmatrix:
+    """The full symmetric matrix from its upper-triangle ``data`` (rows sorted, so the data
+    is the upper triangle's CSR), as U + U^T - diag(U) in extended precision."""
+    n = asm.n_free
+    indptr = np.searchsorted(asm.rows, np.arange(n + 1))
+    U = sp.csr_matrix((data.astype(np.longdouble), asm.cols, indptr), shape=(n, n))
+    return (U + U.T - sp.diags(U.diagonal())).tocsr()
 
 
 # ---------------------------------------------------------------- optional sparse routes
@@ -388,6 +436,14 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
         lay = asm._layouts = _Layouts(asm)
     if method == "auto":
         method = lay.auto()
+    fac = _factorize_auto(lay, asm, data, what, rcond, method, reuse_buffer)
+    fac.matvec = _extended_matvec(lambda: _upper_matrix(asm, data))  # for solve(refine=k)
+    return fac
+
+
+def _factorize_auto(lay: _Layouts, asm: SparseAssembler, data: Array, what: str,
+                    rcond: float, method: str, reuse_buffer: bool | str) -> Factorization:
+    """:func:`_factorize` with the method, or the probe of ``method="auto"``."""
     with blas_threads(BLAS_THREADS):
         if method != "probe":
             return _factorize(lay, asm, data, what, rcond, method, reuse_buffer)

@@ -43,17 +43,19 @@ Array = NDArray[np.float64]
 
 
 def solve_linear(model: BarHingeModel, free: NDArray[np.bool_], F: Array,
-                 method: str = "auto") -> Array:
+                 method: str = "auto", refine: int = 0) -> Array:
     """Nodal displacements (n_dof, k) of the linear problem K u = F at the reference state.
 
-    ``F`` is (n_dof,) or (n_dof, k) (several load cases share one factorisation).
+    ``F`` is (n_dof,) or (n_dof, k) (several load cases share one factorisation);
+    ``refine``: steps of iterative refinement (:meth:`~.linalg.Factorization.solve`), so
+    that every ``method`` gives the same u to ~1e-13 instead of ~cond(K) eps.
     """
     _, data, asm = model.force_and_tangent_data(model.X0, free, geometric=False)
     lu = factorize_data(asm, data, "stiffness", method=method)
     F = np.asarray(F, dtype=float)
     rhs = F[free] if F.ndim == 1 else F[free, :]
     u = np.zeros(F.shape)
-    u[free] = lu.solve(rhs)
+    u[free] = lu.solve(rhs, refine=refine)
     return u
 
 

@@ -7,7 +7,7 @@ import pytest
 from origami_core import Link, MiuraCell
 from origami_core.mechanics import SingularStiffnessError, mesh_stack, mgdcm
 from origami_core.mechanics.folding import folding_setup
-from origami_core.mechanics.linalg import factorize_data, sparse_route
+from origami_core.mechanics.linalg import factorize, factorize_data, sparse_route
 from origami_core.stack import Stack
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
@@ -109,3 +109,62 @@ def test_auto_skips_the_banded_probe_where_pardiso_counts_far_fewer_flops(stack_
         assert set(asm2._layouts.probe_s) == expect
         if not expect:
             assert fac.method == "pardiso" and asm2._layouts.choice == "pardiso"
+
+
+def _stack_system(n_layers: int, n_cells: int):
+    s = folding_setup(Stack.uniform(CELL, Link(np.deg2rad(60), 0.02), n_layers, 2 * n_cells,
+                                    2 * n_cells), theta0=np.deg2rad(5.0))
+    M = s.mesh.model
+    _, data, asm = M.force_and_tangent_data(M.X0, s.free)
+    b = np.random.default_rng(0).standard_normal((asm.n_free, 2))
+    return data, asm, b
+
+
+def _routes_agree_after_refinement(data, asm, b):
+    """Every installed route, refined once (extended-precision residual), within 1e-10
+    (max norm, relative to max |x|) of SuperLU refined once; returns the unrefined spread."""
+    ref = factorize_data(asm, data, method="superlu").solve(b, refine=1)
+    spread = 0.0
+    for method in ("banded", "superlu-nd", "pardiso"):
+        if method in NEEDS:
+            try:
+                __import__(NEEDS[method])
+            except ImportError:
+                continue
+        fac = factorize_data(asm, data, method=method, reuse_buffer="r")
+        assert fac.method.startswith(method)
+        spread = max(spread, np.abs(fac.solve(b) - ref).max() / np.abs(ref).max())
+        x = fac.solve(b, refine=1)
+        assert np.abs(x - ref).max() <= 1e-10 * np.abs(ref).max(), method
+    return spread
+
+
+def test_refined_sparse_routes_agree_to_1e_10_on_a_two_layer_stack():
+    """2 layers of 10 x 10 cells (5,040 free DOF): unrefined, the routes differ by ~1e-9
+    (cond(K) eps; their residuals sit at the rounding floor), refined within 1e-10."""
+    data, asm, b = _stack_system(2, 10)
+    _routes_agree_after_refinement(data, asm, b)
+
+
+@pytest.mark.slow
+def test_refined_sparse_routes_agree_to_1e_10_on_the_seven_layer_tangent():
+    """The issue's 7-layer tangent (23,655 free DOF, 848k nonzeros; SuperLU alone ~7 s)."""
+    data, asm, b = _stack_system(7, 10)
+    assert asm.n_free == 23655
+    spread = _routes_agree_after_refinement(data, asm, b)
+    assert spread > 1e-10  # without refinement they do not agree (3e-9 measured)
+
+
+def test_refinement_is_validated_and_needs_the_matrix():
+    from origami_core.mechanics.linalg import Factorization
+    from origami_core.validation import ParameterError
+
+    data, asm, b = _stack_system(1, 2)
+    fac = factorize_data(asm, data, method="banded")
+    with pytest.raises(ParameterError, match="refine"):
+        fac.solve(b, refine=-1)
+    with pytest.raises(ValueError, match="no matrix"):
+        Factorization("x", lambda r: r, None).solve(b, refine=1)
+    K = asm.csc(data)
+    x = factorize(K).solve(b, refine=2)  # the plain sparse route refines on K itself
+    assert np.linalg.norm(K @ x - b) <= 1e-12 * np.linalg.norm(K @ x) + 1e-12
