@@ -5,7 +5,9 @@ physical choices (:class:`CloakSpec`: plate tilt, number, spacing, thickness,
 holes, Miura cell, links) into a :class:`CloakDesign`:
 
 1. the perforated plates' effective medium, from the unit-cell FEM
-   (:func:`acoustics.unitcell.plate_cell`) or the end-correction formulas;
+   (:func:`acoustics.unitcell.plate_cell`) or the end-correction formulas, of
+   the plate openings ``opening`` (:data:`OPENINGS`: circular holes, or the
+   2-D reading's slits);
 2. the member of the 23.1-deg family of linear ground-cloak maps whose
    anisotropy equals the plates' (:func:`acoustics.design.design_triangle`);
 3. the scale: the right-half cloak triangle ``(0, H1), (w, 0), (0, H2)`` is
@@ -46,19 +48,31 @@ from .design import (
     slit_inertance,
 )
 from .fields import GaussianBeam, WithImage
+from .plates import PLATE_MATERIALS, PLATE_MOTIONS, PlateDynamics, plate_dynamics, plate_material
 from .scenes import Medium, Plate, Polygon, Scene
 from .unitcell import plate_cell
 
 __all__ = ["CloakSpec", "CloakDesign", "derive_design", "cloak_stack", "plate_polylines",
-           "ground_scene", "object_scene", "cloak_scene", "PLATE_MODELS", "SceneLayout"]
+           "ground_scene", "object_scene", "cloak_scene", "PLATE_MODELS", "OPENINGS",
+           "SceneLayout"]
 
 Array = NDArray[np.float64]
 _D = np.deg2rad
 PLATE_MODELS = ("impedance", "homogenised", "ideal", "impedance_slit", "literal_slit", "rigid")
-"""Cloak models: transfer-impedance plates (holes as inertance, default), homogenised
-plate medium, ideal transformation medium, impedance plates with the inertance of
-a 2-D slit of the hole's diameter, plates with literal slit openings (zero
-thickness; check of the impedance model), plates without holes."""
+"""Cloak models: transfer-impedance plates (the design's openings as inertance,
+default), homogenised plate medium, ideal transformation medium, impedance plates
+with the inertance of a 2-D slit of the hole's diameter (hole designs only),
+plates with literal slit openings (zero thickness; for a slit design these are
+its own openings resolved, for a hole design the naive 2-D reading of a hole),
+plates without holes."""
+
+
+OPENINGS = ("hole", "slit")
+"""Readings of the paper's "circular holes of diameter s = 8 mm at an interval d":
+``"hole"``, circular holes on a square lattice (the physical 3-D cloak, its 2-D
+model carries them as a transfer impedance); ``"slit"``, the paper's 2-D COMSOL
+model read literally, where an opening of a 2-D cut is a slit of width s at
+pitch d (docs/acoustics_readings.md)."""
 
 
 @dataclass(frozen=True)
@@ -74,9 +88,10 @@ class CloakSpec:
     n_plates: int = param(9, "number of plates (Miura sheets) per half", lo=2, hi=100)
     d: float = param(0.05, "plate spacing = link length", unit="m", lo=0, hi=100.0, lo_open=True)
     t: float = param(3e-3, "plate thickness (acrylic, assumed)", unit="m", lo=0, hi=1.0)
-    hole_diameter: float = param(8e-3, "hole diameter s", unit="m", lo=0, hi=100.0, lo_open=True)
-    hole_pitch: float = param(0.05, "hole interval (square lattice)", unit="m", lo=0, hi=100.0,
-                              lo_open=True)
+    hole_diameter: float = param(8e-3, "opening size s: hole diameter (slit width with "
+                                 "opening = 'slit')", unit="m", lo=0, hi=100.0, lo_open=True)
+    hole_pitch: float = param(0.05, "opening interval (square hole lattice, or slit pitch)",
+                              unit="m", lo=0, hi=100.0, lo_open=True)
     a: float = param(0.05, "Miura panel side a (along the cut)", unit="m", lo=0, hi=100.0,
                      lo_open=True)
     b: float = param(0.05, "Miura panel side b", unit="m", lo=0, hi=100.0, lo_open=True)
@@ -93,6 +108,15 @@ class CloakSpec:
                             choices=("fem", "formula"))
     member_c: float = param(0.0, "triangle member det A (0: match the plates' anisotropy)",
                             lo=0, hi=1, hi_open=True)
+    opening: str = param("hole", "plate openings: circular holes on a square lattice (the "
+                         "physical cloak) or 2-D slits of width hole_diameter at hole_pitch "
+                         "(the paper's 2-D COMSOL reading)", choices=OPENINGS)
+    plate_material: str = param("acrylic", "plate material: panel mass rho_s t and bending "
+                                "stiffness (acoustics.plates.PLATE_MATERIALS)",
+                                choices=tuple(PLATE_MATERIALS))
+    plate_motion: str = param("rigid", "plate motion beside the holes: rigid (the paper), limp "
+                              "(free mass m_s) or flexural (m_s on the bending stiffness of a "
+                              "simply supported a x b panel)", choices=PLATE_MOTIONS)
 
     def __post_init__(self) -> None:
         check_range("tilt", np.rad2deg(self.tilt), 0.0, 45.0, lo_open=True, hi_open=True,
@@ -107,10 +131,19 @@ class CloakSpec:
             check_range("member_c", self.member_c, 0.0, 1.0, lo_open=True, hi_open=True)
         if self.cell_model not in ("fem", "formula"):
             raise ValueError(f"cell_model = {self.cell_model!r} is not one of 'fem', 'formula'")
+        if self.opening not in OPENINGS:
+            raise ValueError(f"opening = {self.opening!r} is not one of "
+                             f"{', '.join(map(repr, OPENINGS))}")
+        plate_material(self.plate_material)  # ValueError naming the field and the choices
+        if self.plate_motion not in PLATE_MOTIONS:
+            raise ValueError(f"plate_motion = {self.plate_motion!r} is not one of "
+                             f"{', '.join(map(repr, PLATE_MOTIONS))}")
 
     @property
     def porosity(self) -> float:
-        """Open-area fraction of the square hole lattice."""
+        """Open-area fraction: ``pi s^2 / (4 p^2)`` (square hole lattice) or ``s / p`` (slits)."""
+        if self.opening == "slit":
+            return float(self.hole_diameter / self.hole_pitch)
         return float(np.pi * self.hole_diameter**2 / (4 * self.hole_pitch**2))
 
 
@@ -220,10 +253,11 @@ def derive_design(spec: CloakSpec | None = None, *, build_stack: bool = True,
     spec = spec or CloakSpec(**kw)
     if kw and spec is not None:
         spec = replace(spec, **kw)
-    ell_formula = hole_inertance(spec.t, spec.hole_diameter, spec.hole_pitch)
+    formula = slit_inertance if spec.opening == "slit" else hole_inertance
+    ell_formula = formula(spec.t, spec.hole_diameter, spec.hole_pitch)
     ell_fem = None
     if spec.cell_model == "fem":
-        cell = plate_cell("hole", spec.d, spec.t, spec.hole_diameter, spec.hole_pitch)
+        cell = plate_cell(spec.opening, spec.d, spec.t, spec.hole_diameter, spec.hole_pitch)
         ell_fem = cell.ell
     ell = ell_fem if ell_fem is not None else ell_formula
     pm = PlateMedium(spec.d, spec.t, ell, spec.porosity)
@@ -329,6 +363,14 @@ def _split_at_holes(line: Array, holes: Array, width: float) -> list[Array]:
     return [np.array([p0 + a * e, p0 + b * e]) for a, b in pieces if b - a > 1e-6]
 
 
+def _panel_dynamics(spec: CloakSpec, porosity: float, crack_offset: float
+                    ) -> PlateDynamics | None:
+    """The plates' motion of ``spec`` (None when rigid): its material, thickness, Miura panel
+    ``a x b`` as the simply supported panel of the flexural model."""
+    return plate_dynamics(spec.plate_material, spec.plate_motion, spec.t, spec.a, spec.b,
+                          porosity, crack_offset)
+
+
 def cloak_scene(design: CloakDesign, layout: SceneLayout, model: str = "impedance",
                 theta: float = 0.0, plate_volume: bool | None = None,
                 slit_width: float | None = None, ell: float | None = None) -> Scene:
@@ -336,12 +378,26 @@ def cloak_scene(design: CloakDesign, layout: SceneLayout, model: str = "impedanc
 
     ``plate_volume`` (default: True for the impedance models at theta = 0) adds
     the plates' volume correction as a medium over the cloak triangles.
-    ``slit_width`` sets the openings of ``"literal_slit"`` (default: the hole
-    diameter, i.e. the naive 2-D reading of a hole).  ``ell`` [m] overrides the
-    crack inertance of the impedance models.
+    ``slit_width`` sets the openings of ``"literal_slit"`` (default:
+    ``hole_diameter``: for ``opening = "slit"`` the design's own slits, for
+    ``"hole"`` the naive 2-D reading of a hole).  ``ell`` [m] overrides the
+    crack inertance of the impedance models.  ``"impedance_slit"`` (a hole
+    design's holes read as slits) raises ValueError for a slit design, whose
+    ``"impedance"`` model already carries the slit inertance.
+
+    ``spec.plate_motion`` other than ``"rigid"`` gives every plate of the impedance
+    models :class:`~acoustics.plates.PlateDynamics` (``spec.plate_material``,
+    thickness ``t``, panels ``a x b``, the openings' porosity, crack offset ``t``
+    with ``plate_volume``), and every solid piece of ``"literal_slit"`` the same
+    panel with porosity 0 (its openings are meshed, so the pieces move beside
+    them); the ``"rigid"`` model (no holes) stays rigid.
     """
     if model not in PLATE_MODELS:
         raise ValueError(f"model = {model!r} is not one of {', '.join(PLATE_MODELS)}")
+    if model == "impedance_slit" and design.spec.opening == "slit":
+        raise ValueError("model = 'impedance_slit' reads a hole design's holes as slits; this "
+                         "design has opening = 'slit', whose 'impedance' model already uses "
+                         "the slit inertance")
     obj = (Polygon(tuple(map(tuple, design.cmap.object_polygon()))),)
     cm, pm, spec = design.cmap, design.plates, design.spec
     name = f"cloak_{model}"
@@ -375,14 +431,19 @@ def cloak_scene(design: CloakDesign, layout: SceneLayout, model: str = "impedanc
             off = (ln - ln[0]) @ np.array([-e[1], e[0]]) / np.linalg.norm(e)
             if np.abs(off).max() > 1e-9:
                 raise ValueError("literal_slit needs straight plates (the deployed state)")
-            pieces += [Plate(tuple(map(tuple, p)), None, name=f"plate{k}.{i}")
+            pieces += [Plate(tuple(map(tuple, p)), None, name=f"plate{k}.{i}",
+                             dynamics=_panel_dynamics(spec, 0.0, 0.0))
                        for i, p in enumerate(_split_at_holes(ln, hc, width))]
         return ground_scene(design, layout, name, obstacles=obj, plates=tuple(pieces))
     else:  # rigid
         ell = None
     if ell_override is not None:
         ell = ell_override
-    plates = tuple(Plate(tuple(map(tuple, ln)), ell, name=f"plate{k}")
+    dyn = None
+    if model != "rigid":  # the holes' porosity: the panel covers the rest
+        phi = spec.hole_diameter / spec.hole_pitch if model == "impedance_slit" else spec.porosity
+        dyn = _panel_dynamics(spec, phi, spec.t if plate_volume else 0.0)
+    plates = tuple(Plate(tuple(map(tuple, ln)), ell, name=f"plate{k}", dynamics=dyn)
                    for k, ln in enumerate(lines))
     media = _volume_media(design) if plate_volume else ()
     return ground_scene(design, layout, name, obstacles=obj, plates=plates, media=media)
