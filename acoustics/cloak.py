@@ -23,13 +23,18 @@ The acoustics never re-types the plate geometry: :func:`plate_polylines` cuts
 ``stack.state(theta)`` with :meth:`StackState.cross_section` and maps the cut's
 ``(y, z)`` frame into the scene (``y`` along the plate direction, tilted
 ``tilt`` below the ground towards +x; ``z`` along its normal), anchored at the
-bottom layer's lattice origin; the left half is the mirror image (one Stack
-per half, both identical).
+bottom layer's lattice origin.  ``arrangement`` (:data:`ARRANGEMENTS`) says
+how the left half is made: ``"mirrored"``, the mirror image of the right
+half's Stack (one Stack per half, both identical); ``"chevron"``, one Stack
+whose sheets span both halves as chevrons folded at x = 0 (step 4 then fits
+each sheet into its layer's chord unfolded about the axis).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -54,7 +59,7 @@ from .unitcell import plate_cell
 
 __all__ = ["CloakSpec", "CloakDesign", "derive_design", "cloak_stack", "plate_polylines",
            "ground_scene", "object_scene", "cloak_scene", "PLATE_MODELS", "OPENINGS",
-           "SceneLayout"]
+           "ARRANGEMENTS", "SceneLayout"]
 
 Array = NDArray[np.float64]
 _D = np.deg2rad
@@ -73,6 +78,14 @@ OPENINGS = ("hole", "slit")
 model carries them as a transfer impedance); ``"slit"``, the paper's 2-D COMSOL
 model read literally, where an opening of a 2-D cut is a slit of width s at
 pitch d (docs/acoustics_readings.md)."""
+
+ARRANGEMENTS = ("mirrored", "chevron")
+"""How the plates of the two halves come from the Stack: ``"mirrored"``, one Stack
+placed in the right half and its mirror image in the left (18 plates and 160
+links for the paper's 9 and 80; plates stop ``clearance`` short of the axis);
+``"chevron"``, one Stack whose every sheet is one chevron plate, its right part
+tilted down towards +x, the rest mirrored, joined at x = 0 (the paper's nine
+plates and 80 links)."""
 
 
 @dataclass(frozen=True)
@@ -111,6 +124,10 @@ class CloakSpec:
     opening: str = param("hole", "plate openings: circular holes on a square lattice (the "
                          "physical cloak) or 2-D slits of width hole_diameter at hole_pitch "
                          "(the paper's 2-D COMSOL reading)", choices=OPENINGS)
+    arrangement: str = param("mirrored", "plates of the two halves: one Stack placed in the "
+                             "right half and mirrored (2 n_plates plates, 2 n_links links), or "
+                             "one Stack of n_plates chevron plates continuous across x = 0 "
+                             "(the paper's count)", choices=ARRANGEMENTS)
     plate_material: str = param("acrylic", "plate material: panel mass rho_s t and bending "
                                 "stiffness (acoustics.plates.PLATE_MATERIALS)",
                                 choices=tuple(PLATE_MATERIALS))
@@ -134,6 +151,9 @@ class CloakSpec:
         if self.opening not in OPENINGS:
             raise ValueError(f"opening = {self.opening!r} is not one of "
                              f"{', '.join(map(repr, OPENINGS))}")
+        if self.arrangement not in ARRANGEMENTS:
+            raise ValueError(f"arrangement = {self.arrangement!r} is not one of "
+                             f"{', '.join(map(repr, ARRANGEMENTS))}")
         plate_material(self.plate_material)  # ValueError naming the field and the choices
         if self.plate_motion not in PLATE_MOTIONS:
             raise ValueError(f"plate_motion = {self.plate_motion!r} is not one of "
@@ -157,6 +177,7 @@ class CloakDesign:
     offsets: Array  # normal offsets n . P of the plate lines [m]
     stack: Stack | None
     chords: Array  # (n_plates, 2) s-range of each layer's chord in the triangle [m]
+    # (chevron: the chord unfolded, from its mirror image's outer end to its right end)
     ell_formula: float
     ell_fem: float | None
     info: dict = field(default_factory=dict)
@@ -277,6 +298,12 @@ def derive_design(spec: CloakSpec | None = None, *, build_stack: bool = True,
     base = proj.min() + 0.5 * spec.d  # layer 0 of the stack sits on this line
     poly = cmap.half_polygon(+1)
     chords = np.array([_chord(poly, o * n, u) for o in offsets])
+    if spec.arrangement == "chevron":  # unfold: the chord's mirror image before its axis end
+        axis = offsets * n[0] + chords[:, 0] * u[0]  # x of each chord's lower end
+        if np.abs(axis).max() > 1e-9 * w:
+            raise ValueError("chevron plates need every layer to start on the symmetry axis "
+                             f"(H1/w = {alpha:.4f} < tan(tilt) = {np.tan(spec.tilt):.4f} fails)")
+        chords = np.column_stack([2.0 * chords[:, 0] - chords[:, 1], chords[:, 1]])
     stack = cloak_stack(spec, chords) if build_stack else None
     info = dict(alpha=alpha, c=c, w=w, H1=cmap.H1, H2=cmap.H2, base_offset=base,
                 anisotropy=pm.anisotropy, **impedance_mismatch(cmap, pm))
@@ -290,16 +317,72 @@ def plate_polylines(design: CloakDesign, theta: float = 0.0
     Returns ``(polylines, hole_centres, state)``; the right half's pieces come
     first, then their mirror images.
     """
+    lines, holes, maps, state = _placed_pieces(design, theta)
+    copies = range(2 if design.spec.arrangement == "mirrored" else 1)
+    return ([m(p)[c] for c in copies for p, m in zip(lines, maps, strict=True)],
+            [m(h, False)[c] for c in copies for h, m in zip(holes, maps, strict=True)], state)
+
+
+_MIRROR = np.array([-1.0, 1.0])
+
+
+def _placed_pieces(design: CloakDesign, theta: float
+                   ) -> tuple[list[Array], list[Array], list[Callable[..., list[Array]]], object]:
+    """The cut of every sheet piece placed straight in the right half's frame [m].
+
+    Returns ``(polylines, hole_centres, maps, state)``: ``maps[i](q, apex=True)``
+    takes points ``q`` (k, 2) of piece i in that frame to their scene copies
+    (``"mirrored"``: ``[q, mirror image]``; ``"chevron"``: one polyline, the
+    part before the apex folded onto the left half, the apex inserted where a
+    segment crosses it when ``apex``).
+    """
     if design.stack is None:
         raise ValueError("this design was derived with build_stack=False: no plates to place")
-    state = design.stack.state(theta)
-    cs = state.cross_section()
     u, n = design.u, design.n
     base = design.info["base_offset"]
-    right = [yz[:, :1] * u + (base + yz[:, 1:]) * n for yz in cs.polylines]
-    holes = [yz[:, :1] * u + (base + yz[:, 1:]) * n for yz in cs.hole_centres]
-    mirror = np.array([-1.0, 1.0])
-    return (right + [p * mirror for p in right], holes + [h * mirror for h in holes], state)
+
+    def place(cs):
+        return ([yz[:, :1] * u + (base + yz[:, 1:]) * n for yz in cs.polylines],
+                [yz[:, :1] * u + (base + yz[:, 1:]) * n for yz in cs.hole_centres])
+
+    state = design.stack.state(theta)
+    lines, holes = place(state.cross_section())
+    if design.spec.arrangement == "mirrored":
+        return lines, holes, [lambda q, apex=True: [q, q * _MIRROR]] * len(lines), state
+    # chevron: the apex is the material point of each piece that lies on the symmetry
+    # axis x = 0 when deployed (arc length along the cut = length in the panel)
+    flat, _ = place(design.stack.state(0.0).cross_section())
+    if len(flat) != len(lines):
+        raise ValueError("chevron plates need one piece per sheet at every theta")
+    maps = []
+    for k, (q0, q) in enumerate(zip(flat, lines, strict=True)):
+        arc0 = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q0, axis=0), axis=1))])
+        if not q0[0, 0] < 0.0 < q0[-1, 0]:
+            raise ValueError(f"chevron plate {k} does not cross the symmetry axis x = 0 "
+                             f"(x from {q0[0, 0]:.3f} to {q0[-1, 0]:.3f} m)")
+        sigma = np.interp(0.0, q0[:, 0], arc0)  # x rises along the deployed (straight) cut
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+        top = np.array([np.interp(sigma, arc, q[:, 0]), np.interp(sigma, arc, q[:, 1])])
+        maps.append(partial(_chevron, u=u, y_apex=float(top @ u), shift=float(top[0])))
+    return lines, holes, maps, state
+
+
+def _chevron(q: Array, apex: bool = True, *, u: Array, y_apex: float, shift: float
+             ) -> list[Array]:
+    """Points ``q`` of a piece in the right half's frame on the chevron [m]: moved by
+    ``-shift`` along x (the apex onto x = 0), the part with ``q . u < y_apex``
+    reflected across the apex's normal and mirrored onto the left half."""
+    y = q @ u
+    if apex:  # a vertex where a segment crosses the apex, so the kink is exact
+        cross = np.flatnonzero((y[:-1] - y_apex) * (y[1:] - y_apex) < 0.0)
+        f = ((y_apex - y[cross]) / (y[cross + 1] - y[cross]))[:, None]
+        q = np.insert(q, cross + 1, q[cross] + f * (q[cross + 1] - q[cross]), axis=0)
+        y = q @ u
+    left = y < y_apex
+    out = q - np.array([shift, 0.0])
+    out[left] += 2.0 * (y_apex - y[left])[:, None] * u
+    out[left, 0] *= -1.0
+    return [out]
 
 
 @dataclass(frozen=True)
@@ -426,14 +509,20 @@ def cloak_scene(design: CloakDesign, layout: SceneLayout, model: str = "impedanc
     elif model == "literal_slit":
         width = spec.hole_diameter if slit_width is None else slit_width
         pieces = []
-        for k, (ln, hc) in enumerate(zip(lines, holes, strict=True)):
+        flat, flat_holes, maps, _ = _placed_pieces(design, theta)  # split before the chevron fold
+        for ln in flat:
             e = ln[-1] - ln[0]
             off = (ln - ln[0]) @ np.array([-e[1], e[0]]) / np.linalg.norm(e)
             if np.abs(off).max() > 1e-9:
                 raise ValueError("literal_slit needs straight plates (the deployed state)")
-            pieces += [Plate(tuple(map(tuple, p)), None, name=f"plate{k}.{i}",
-                             dynamics=_panel_dynamics(spec, 0.0, 0.0))
-                       for i, p in enumerate(_split_at_holes(ln, hc, width))]
+        split = [[m(p) for p in _split_at_holes(ln, hc, width)]
+                 for ln, hc, m in zip(flat, flat_holes, maps, strict=True)]
+        for c in range(len(split[0][0])):  # the copies (mirrored: right half, then left)
+            for j, ps in enumerate(split):
+                k = c * len(split) + j
+                pieces += [Plate(tuple(map(tuple, p[c])), None, name=f"plate{k}.{i}",
+                                 dynamics=_panel_dynamics(spec, 0.0, 0.0))
+                           for i, p in enumerate(ps)]
         return ground_scene(design, layout, name, obstacles=obj, plates=tuple(pieces))
     else:  # rigid
         ell = None

@@ -59,6 +59,66 @@ def test_stack_matches_the_paper(design):
         assert np.allclose(e[0] * (h - ln[0])[:, 1] - e[1] * (h - ln[0])[:, 0], 0.0, atol=1e-12)
 
 
+@pytest.fixture(scope="module")
+def chevron():
+    return derive_design(arrangement="chevron")
+
+
+def test_chevron_is_the_papers_count(design, chevron):
+    """"nine perforated plates with 80 sparsely mounted links": one Stack, nine
+    chevron plates continuous across the axis (mirrored: the Stack placed twice)."""
+    st = chevron.stack
+    assert st.n_layers == 9 and len(st.sites) == 80
+    assert st.links_per_gap.tolist() == [10] * 8
+    lines, holes, _ = plate_polylines(chevron)
+    assert len(lines) == 9 and len(plate_polylines(design)[0]) == 18
+    u, cm = chevron.u, chevron.cmap
+    for k, ln in enumerate(lines):
+        # continuous at x = 0: exactly one vertex on the axis, left of it the mirror
+        # image of a plate sloping down at the tilt, right of it the plate itself
+        on_axis = np.flatnonzero(np.abs(ln[:, 0]) < 1e-12)
+        assert on_axis.size == 1
+        left, right = ln[: on_axis[0] + 1], ln[on_axis[0]:]
+        assert left[0, 0] < 0.0 < right[-1, 0]
+        for arm, direction in ((right, u), (left[::-1], u * [-1.0, 1.0])):
+            steps = np.diff(arm, axis=0)
+            np.testing.assert_allclose(steps / np.linalg.norm(steps, axis=1)[:, None],
+                                       np.broadcast_to(direction, steps.shape), atol=1e-12)
+        # the apex lies on layer k's line (normal offset), between object and outer surface
+        assert ln[on_axis[0]] @ chevron.n == pytest.approx(chevron.offsets[k], abs=1e-12)
+        assert cm.H1 < ln[on_axis[0], 1] < cm.H2
+        # the unfolded length is the sheet's: whole panels of a
+        length = np.linalg.norm(np.diff(ln, axis=0), axis=1).sum()
+        assert length == pytest.approx(st.sheets[k].mask.shape[1] * chevron.spec.a, rel=1e-12)
+        # holes "at an interval d" along the whole sheet, across the apex: pitch/2 + j pitch
+        assert holes[k].shape[0] == int(np.ceil(length / chevron.spec.hole_pitch - 0.5))
+    # "mirrored" (default) is one Stack in the right half and its mirror image
+    lines_m, _, _ = plate_polylines(design)
+    for a, b in zip(lines_m[:9], lines_m[9:], strict=True):
+        np.testing.assert_array_equal(b, a * [-1.0, 1.0])
+        assert a[:, 0].min() > 0.0
+
+
+def test_chevron_folds_at_the_axis_while_deploying(chevron):
+    th = np.deg2rad(30.0)
+    flat, _, _ = plate_polylines(chevron)
+    lines, _, _ = plate_polylines(chevron, th)
+    for ln, ln0 in zip(lines, flat, strict=True):
+        # the apex is a material point: the arc length to it is the flat one
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(ln, axis=0), axis=1))])
+        arc0 = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(ln0, axis=0), axis=1))])
+        i, i0 = (np.flatnonzero(np.abs(q[:, 0]) < 1e-12) for q in (ln, ln0))
+        assert i.size == 1 and arc[i[0]] == pytest.approx(arc0[i0[0]], rel=1e-12)
+        assert arc[-1] == pytest.approx(arc0[-1], rel=1e-12)  # rigid panels keep their length
+
+
+def test_arrangement_is_validated():
+    from acoustics.cloak import CloakSpec
+
+    with pytest.raises(ValueError, match="arrangement"):
+        CloakSpec(arrangement="stacked")
+
+
 def test_plates_inside_the_cloak_and_clear_of_the_object(design):
     lines, _, _ = plate_polylines(design)
     cm = design.cmap
