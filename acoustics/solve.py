@@ -38,6 +38,7 @@ from . import forms
 from .constants import C0, TIME_CONVENTION, wavelength, wavenumber
 from .fields import sample_fields
 from .mesh import MeshSizes, SceneMesh, build_mesh
+from .plates import JumpCoefficient
 from .sampling import probe_matrix
 from .scenes import Scene
 
@@ -230,12 +231,23 @@ class HelmholtzSystem:
         self.M = forms.mass.assemble(self.basis, m=c["m"]).tocsr()
         n = self.basis.N
         self.J = sparse.csr_matrix((n, n), dtype=complex)
+        # plates with a panel resonance: unit jump matrices, one per distinct coefficient g(k)
+        self.J_dynamic: dict[JumpCoefficient, sparse.csr_matrix] = {}
         for (fp, fm), plate in zip(sm.plate_pairs, sm.scene.plates, strict=True):
-            if plate.ell is None:
+            if not plate.coupled:
                 continue
             bp = FacetBasis(mesh, self.elem, facets=fp, intorder=io)
             bm = FacetBasis(mesh, self.elem, facets=fm, intorder=io)
-            self.J = self.J + forms.jump_matrix(bp, bm, 1.0 / plate.ell, sm, self.beta0)
+            dyn = plate.dynamics
+            if dyn is None:  # holes only: today's frequency-independent coupling
+                self.J = self.J + forms.jump_matrix(bp, bm, 1.0 / plate.ell, sm, self.beta0)
+            elif not dyn.frequency_dependent:  # limp: constant weight (k drops out)
+                self.J = self.J + forms.jump_matrix(bp, bm, plate.jump_weight(1.0), sm,
+                                                    self.beta0)
+            else:
+                key = JumpCoefficient(plate.ell, dyn)
+                Ju = forms.jump_matrix(bp, bm, 1.0, sm, self.beta0)
+                self.J_dynamic[key] = self.J_dynamic[key] + Ju if key in self.J_dynamic else Ju
         self.B = None
         if opts.boundary == "abc":
             ob = FacetBasis(mesh, self.elem, facets=sm.outer_facets, intorder=io)
@@ -277,22 +289,29 @@ class HelmholtzSystem:
     def ndof(self) -> int:
         return int(self.basis.N)
 
-    def matrix_terms(self) -> dict[int, sparse.csr_matrix]:
-        """``A(k) = sum_p k^p C_p``: the frequency-independent matrices ``{p: C_p}``.
+    def matrix_terms(self) -> dict[int | JumpCoefficient, sparse.csr_matrix]:
+        """``A(k) = sum_key g_key(k) C_key``: the frequency-independent matrices ``{key: C}``.
 
-        ``C_0 = K + J`` (media, PML tensors and plate jumps: the PML stretch does
-        not depend on the frequency), ``C_2 = -M`` and, with the absorbing
-        boundary, ``C_1 = -i B``.
+        Integer keys ``p`` have ``g = k^p``: ``C_0 = K + J`` (media, PML tensors and
+        the plate jumps of holes and limp plates: the PML stretch does not depend on
+        the frequency), ``C_2 = -M`` and, with the absorbing boundary, ``C_1 = -i B``.
+        A :class:`~acoustics.plates.JumpCoefficient` key (plates with a panel
+        resonance) has ``g = key(k)`` and the unit jump matrix of its plates
+        (:func:`acoustics.plates.term_coefficient` evaluates any key).
         """
-        terms = {0: (self.K + self.J).tocsr(), 2: (-self.M).tocsr()}
+        terms: dict[int | JumpCoefficient, sparse.csr_matrix] = {
+            0: (self.K + self.J).tocsr(), 2: (-self.M).tocsr()}
         if self.B is not None:
             terms[1] = (-1j * self.B).tocsr()
+        terms.update(self.J_dynamic)
         return terms
 
     def matrix(self, k: float) -> sparse.csc_matrix:
         A = self.K - (k * k) * self.M + self.J
         if self.B is not None:
             A = A - 1j * k * self.B
+        for g, Jd in self.J_dynamic.items():  # plates with a panel resonance
+            A = A + g(k) * Jd
         return A.tocsc()
 
     @property
