@@ -9,7 +9,11 @@ Every acoustics pipeline and study scores a scene through this module:
   matrices assembled once (:func:`acoustics.sweep.sweep`);
 - :class:`ObjectCache`: the bare object depends only on the triangle (and the
   frequencies, angles and options), so designs on one triangle solve it once;
-- :func:`point_ratio` / :func:`band_ratio`: s_object, s_cloak and their ratio.
+- :func:`point_ratio` / :func:`band_ratio`: s_object, s_cloak and their ratio;
+- :class:`Detector` / :func:`detector_scores`: what a detector would see, from
+  the same solves (``solve_point(..., detector=...)`` keeps the observed and
+  circle samples): s per sector, the far-field pattern, the monostatic echo;
+- :func:`band_summary`: band mean and worst case of a ratio array.
 
 The metric is :func:`acoustics.metrics.cloak_metric` of the scattered field
 against the ground's specular reflection ``p_ground - p_incident``.
@@ -19,6 +23,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Hashable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -27,13 +32,24 @@ from numpy.typing import NDArray
 from .cloak import CloakDesign, SceneLayout, cloak_scene, object_scene
 from .constants import wavenumber
 from .fields import GaussianBeam, WithImage, sample_fields
-from .metrics import cloak_metric, observation_points
+from .metrics import (
+    SECTORS,
+    circle_points,
+    cloak_metric,
+    echo_reduction_db,
+    far_field,
+    observation_points,
+    pattern,
+    sector_masks,
+    sector_metric,
+)
 from .sampling import probe_matrix
 from .scenes import Scene
 from .solve import HelmholtzSystem, SolverOptions, mesh_for, sample_grid
 from .sweep import sweep
 
-__all__ = ["solve_point", "solve_band", "ObjectCache", "point_ratio", "band_ratio"]
+__all__ = ["solve_point", "solve_band", "ObjectCache", "point_ratio", "band_ratio", "Detector",
+           "detector_scores", "band_summary"]
 
 Array = NDArray[np.float64]
 
@@ -47,15 +63,59 @@ def _probes(system: HelmholtzSystem, scene: Scene, obs_step: float):
     return x, y, P
 
 
+@dataclass(frozen=True)
+class Detector:
+    """Where the detector scores are taken (SI units, radians).
+
+    ``radius``: the pattern circle about the origin [m], enclosing every
+    scatterer (``r_scatter`` [m]: their circumscribed radius, which sets the
+    number of modes) and inside the physical box
+    (:func:`acoustics.metrics.pattern_radius`); ``n_circle`` samples on its
+    upper half (a rigid ground).  ``incidence``: the beam's, for the sectors and
+    the echo direction.  ``n_pattern``: angles of the reported pattern over
+    0..180 deg.
+    """
+
+    radius: float
+    r_scatter: float
+    incidence: float
+    n_circle: int = 256
+    n_pattern: int = 181
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.r_scatter < self.radius:
+            raise ValueError(f"r_scatter = {self.r_scatter:g} m must lie in (0, radius = "
+                             f"{self.radius:g} m): the circle must enclose every scatterer")
+        sector_masks(np.zeros(1), np.zeros(1), self.incidence)  # rejects normal incidence
+
+    @property
+    def echo_angle(self) -> float:
+        """Direction back to the source [rad from +x]: the beam's reversed direction."""
+        return float(np.pi / 2 + self.incidence)
+
+    @property
+    def specular_angle(self) -> float:
+        """Direction of the ground's specular reflection [rad from +x]."""
+        return float(np.pi / 2 - self.incidence)
+
+    @property
+    def pattern_angles(self) -> NDArray[np.float64]:
+        """Angles of the reported pattern [rad from +x], 0..pi."""
+        return np.linspace(0.0, np.pi, self.n_pattern)
+
+
 def solve_point(scene: Scene, frequency: float, opts: SolverOptions, obs_step: float,
                 grid_step: float | None = None, mesh_frequency: float | None = None,
-                k_ref: float | None = None) -> dict[str, Any]:
+                k_ref: float | None = None, detector: Detector | None = None
+                ) -> dict[str, Any]:
     """Mesh, assemble and solve one scene at ``frequency`` [Hz]; its metric s.
 
     ``mesh_frequency`` [Hz] / ``k_ref`` [rad/m]: mesh and PML strength of another
     frequency (a sweep's), default ``frequency``.  ``grid_step`` [m]: also sample
-    the fields on a grid (for figures).  Returns s, n_dof, wall [s], residual,
-    factor [s], grid and the LU memory [bytes].
+    the fields on a grid (for figures).  ``detector``: also keep what
+    :func:`detector_scores` needs from this solve (key ``"detector"``: the
+    observed ``u`` and reflection, the points, and ``u`` on the pattern circle).
+    Returns s, n_dof, wall [s], residual, factor [s], grid and the LU memory [bytes].
     """
     t0 = time.perf_counter()
     k = wavenumber(frequency)
@@ -63,11 +123,22 @@ def solve_point(scene: Scene, frequency: float, opts: SolverOptions, obs_step: f
                              k_ref or k)
     sol = system.solve(k)
     x, y, P = _probes(system, scene, obs_step)
-    s = cloak_metric(P @ sol.u[:, 0], scene.background(x, y, k) - scene.incident(x, y, k))
+    u_obs = P @ sol.u[:, 0]
+    refl = scene.background(x, y, k) - scene.incident(x, y, k)
+    s = cloak_metric(u_obs, refl)
     grid = sample_grid(sol, grid_step) if grid_step else None
-    return dict(s=s, n_dof=system.ndof, wall=time.perf_counter() - t0,
-                residual=float(sol.residual.max()), factor=sol.factor_time, grid=grid,
-                memory=sol.stats["lu_memory_bytes"])
+    out = dict(s=s, n_dof=system.ndof, wall=time.perf_counter() - t0,
+               residual=float(sol.residual.max()), factor=sol.factor_time, grid=grid,
+               memory=sol.stats["lu_memory_bytes"])
+    if detector is not None:
+        cx, cy, _ = circle_points(detector.radius, detector.n_circle, ground=True)
+        Pc, valid = probe_matrix(system, cx, cy)
+        if not valid.all():
+            raise ValueError(f"scene {scene.name}: the pattern circle r = {detector.radius:g} m "
+                             "leaves the fluid domain")
+        out["detector"] = dict(x=x, y=y, u=u_obs, reflected=refl, circle_u=Pc @ sol.u[:, 0],
+                               k=k)
+    return out
 
 
 def solve_band(scene: Scene, freqs: Sequence[float], angles: Sequence[float],
@@ -176,3 +247,53 @@ def band_ratio(design: CloakDesign, layout: SceneLayout, model: str, freqs: Sequ
                 n_dof=clk[1]["n_dof"],
                 residual=max(obj[1]["residual_max"], clk[1]["residual_max"]),
                 wall=obj[1]["wall"] + clk[1]["wall"])
+
+
+def detector_scores(scenes: dict[str, dict[str, Any]], detector: Detector,
+                    reference: str = "object") -> dict[str, Any]:
+    """Sector s, far-field pattern and echo of solved scenes, and their ratios to ``reference``.
+
+    ``scenes``: name -> :func:`solve_point` result with ``detector``.  For each
+    scene: ``s_<sector>`` (:func:`acoustics.metrics.sector_metric`), ``pattern``
+    (complex ``F`` at ``detector.pattern_angles``), ``echo`` (``|F|`` back to the
+    source), ``specular_lobe`` (``|F|`` in the specular direction) and
+    ``backscatter_power`` (``sum |F|^2`` over the pattern directions on the
+    source's side); for every other scene also ``<sector>_ratio`` = its sector s
+    over the reference's, ``echo_reduction_dB``
+    (:func:`acoustics.metrics.echo_reduction_db`) and ``backscatter_reduction_dB``
+    (``10 log10`` of the reference's back-scattered far-field power over its own:
+    the echo averaged over the back-scatter directions).
+    """
+    out: dict[str, Any] = {}
+    phi = detector.pattern_angles
+    for name, res in scenes.items():
+        d = res["detector"]
+        masks = sector_masks(d["x"], d["y"], detector.incidence)
+        sec = sector_metric(d["u"], d["reflected"], masks)
+        a = far_field(d["circle_u"], d["k"], detector.radius, ground=True,
+                      r_scatter=detector.r_scatter)
+        row = {f"s_{k}": v for k, v in sec.items()}
+        F = pattern(a, phi)
+        back = sector_masks(np.cos(phi), np.sin(phi), detector.incidence)["backscatter"]
+        row.update(pattern=F, backscatter_power=float(np.sum(np.abs(F) ** 2 * back)),
+                   echo=float(abs(pattern(a, np.array([detector.echo_angle]))[0])),
+                   specular_lobe=float(abs(pattern(a, np.array([detector.specular_angle]))[0])),
+                   n_points={k: int(m.sum()) for k, m in masks.items()})
+        out[name] = row
+    ref = out[reference]
+    for name, row in out.items():
+        if name == reference:
+            continue
+        row.update({f"{k}_ratio": row[f"s_{k}"] / ref[f"s_{k}"] for k in SECTORS})
+        row["echo_reduction_dB"] = echo_reduction_db(ref["echo"], row["echo"])
+        row["backscatter_reduction_dB"] = float(10.0 * np.log10(ref["backscatter_power"]
+                                                                 / row["backscatter_power"]))
+    return out
+
+
+def band_summary(ratio: NDArray[np.float64]) -> dict[str, float]:
+    """Band mean and worst case (largest) of a ratio array over (frequency, incidence)."""
+    r = np.asarray(ratio, float)
+    if r.size == 0 or not np.all(np.isfinite(r)):
+        raise ValueError(f"band_summary: the band's ratios must be finite and non-empty, got {r}")
+    return dict(mean=float(r.mean()), worst=float(r.max()), best=float(r.min()))
