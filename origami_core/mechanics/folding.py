@@ -130,8 +130,8 @@ def folding_setup(stack: Stack, sheet: Material = PAPERBOARD, link: Material = M
             raise ValueError(f"beta0 = {np.rad2deg(beta0):g} deg must be in (0, 180) deg")
     mesh = mesh_stack(stack, theta0, sheet=sheet, link=link, refine=refine,
                       check_contact=False, beta=beta0, bar_area=bar_area, sheets=sheets,
-                      rigid_factor=RIGID_SHEET_FACTOR_PATHS, link_panel_mesh=link_panel_mesh
-                      ).with_sheet_bending_factor(sheet_bending_factor)
+                      rigid_factor=RIGID_SHEET_FACTOR_PATHS, link_panel_mesh=link_panel_mesh,
+                      tie_factor=TIE_FACTOR_PATHS).with_sheet_bending_factor(sheet_bending_factor)
     free, load_nodes = folding_supports(mesh, supports)
     bottom = stack.sheets[0]
     nx = int(bottom.mask.shape[0] + bottom.i0)
@@ -165,6 +165,10 @@ BETA_JUMP = np.deg2rad(20.0)
 # round-off of the stiff sheets' internal force; x 100 already cuts the eta = 60 deg
 # deviation from 8.0 to 0.04 deg over the first 14 deg)
 RIGID_SHEET_FACTOR_PATHS = 1e2
+# link_panel_mesh = "tied" on the folding paths: ties 10 x E1 t1 (the locked-stiffness 1e3
+# leaves a residual floor of ~1e-5 |lam P| (1e2: 1e-6), above tol 1e-8: round-off of the
+# tie hinges' moments; the eta = 60 deg deviation is 3.323 deg at 10 and 3.318 at 30)
+TIE_FACTOR_PATHS = 10.0
 # The corrector's total correction may not exceed the predicted step (solvers.mgdcm
 # max_jump): larger ones landed on the other eta = 90 deg branch after the snap-back
 MAX_JUMP = 1.0
@@ -493,6 +497,7 @@ def folding_paths_study(p: FoldingPathsParams, quick: bool = False) -> FoldingPa
         runs += [(f"eta={np.rad2deg(eta):g},{name}", float(eta), 1.0,
                   path(float(eta), reading=name))
                  for name in READINGS if name not in ("paper", "merlin_rigid_sheets")
+                 and not (quick and name == "tied_link_panels")  # quick: as before
                  for eta in p.etas if not _is_double_branch(eta)]
     if any(_is_double_branch(e) for e in p.etas):
         for f in (p.E_factors[::2] if quick else p.E_factors):

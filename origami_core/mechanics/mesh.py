@@ -44,13 +44,17 @@ from .materials import (
     fold_stiffness,
     triangle_bar_stiffness,
 )
-from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, BarHingeModel
+from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, HINGE_TIE, BarHingeModel
 
 __all__ = ["StackMesh", "mesh_stack", "mesh_sheet", "SUPPORTS", "fixed_dofs", "SHEETS",
-           "RIGID_SHEET_FACTOR", "LINK_PANEL_MESHES"]
+           "RIGID_SHEET_FACTOR", "LINK_PANEL_MESHES", "TIE_FACTOR"]
 
 SHEETS = ("elastic", "rigid")
-LINK_PANEL_MESHES = ("embedded", "rigid")
+LINK_PANEL_MESHES = ("embedded", "rigid", "tied")
+# "tied" link panels: each link node's two tie bars have TIE_FACTOR x E1 t1 [N/m] and its
+# tie hinge TIE_FACTOR x E1 t1 h^2 [N m/rad] (h: the node's distance from the hinge axis),
+# so the tie is about TIE_FACTOR times stiffer than the panel's membrane in every direction
+TIE_FACTOR = 1e3
 # "rigid" sheets: their bars and bending hinges this many times stiffer (K* converges:
 # 1e5 -> 1e6 changes eta* by 0.001 deg and K* by 0.04 %; 1e4 -> 1e5 by 0.3 %)
 RIGID_SHEET_FACTOR = 1e5
@@ -75,6 +79,8 @@ class StackMesh:
     triangles : (n_tri, 3) node ids; ``tri_layer``: layer of each, -1 for links.
     crease : (n_hinges, 5) for sheet folding hinges (layer, i0, j0, i1, j1) of the
         crease between lattice vertices (i0, j0)-(i1, j1); -1 elsewhere.
+    tie_bars : (n_bars,) True for the bars tying link nodes to their panels
+        (``link_panel_mesh = "tied"``; their hinges are ``HINGE_TIE``).
     """
 
     model: BarHingeModel
@@ -91,8 +97,11 @@ class StackMesh:
     triangles: IntArray
     tri_layer: IntArray
     crease: IntArray
+    tie_bars: NDArray[np.bool_] | None = None  # (n_bars,) the "tied" mesh's tie bars
 
     def __post_init__(self) -> None:
+        if self.tie_bars is None:
+            self.tie_bars = np.zeros(self.model.bars.shape[0], bool)
         quads = [sh.topology[1] for sh in self.stack.sheets]  # = StackState.sheet_panels
         self.layer_panel_nodes = [v[q] for v, q in zip(self.layer_vertex_nodes, quads,
                                                          strict=True)]
@@ -387,10 +396,11 @@ def _linked_panel_triangles(ids: IntArray, pts_flat: Array, corners_flat: Array,
 
 
 def _triangulate_sheets(stack: Stack, st: StackState, flat: StackState, lat: _Lattice,
-                        link_nodes: IntArray, r: int) -> _Triangulation:
+                        link_nodes: IntArray, r: int, embed: bool = True) -> _Triangulation:
     """Place the lattice nodes at the state ``st`` and triangulate every panel: plain
     panels by the sub-quad template (short diagonals), panels carrying link nodes by a
-    Delaunay triangulation of their flat state (``flat``)."""
+    Delaunay triangulation of their flat state (``flat``) through them, or with
+    ``embed=False`` by the template too (the links then tied, :func:`_ties`)."""
     lv_flat = flat.link_vertices
     X_parts: list[Array] = []
     tris: list[IntArray] = []
@@ -419,7 +429,7 @@ def _triangulate_sheets(stack: Stack, st: StackState, flat: StackState, lat: _La
         corner_nodes.append(vnodes[quads])
         pidx = {(int(a), int(b)): n for n, (a, b) in enumerate(sh.panels)}
         panel_index.append(pidx)
-        emb = _embedded_links(stack, k, pidx)
+        emb = _embedded_links(stack, k, pidx) if embed else {}
         d1 = np.linalg.norm(corners_flat[:, 2] - corners_flat[:, 0], axis=1)
         d2 = np.linalg.norm(corners_flat[:, 3] - corners_flat[:, 1], axis=1)
         plain = np.array([n not in emb for n in range(sh.panels.shape[0])], dtype=bool)
@@ -441,6 +451,62 @@ def _triangulate_sheets(stack: Stack, st: StackState, flat: StackState, lat: _La
                           layer=np.concatenate(tri_layer), panel=np.concatenate(tri_panel),
                           vertex_ij=vertex_ij, vertex_nodes=vertex_nodes,
                           corner_nodes=corner_nodes, panel_index=panel_index)
+
+
+def _ties(stack: Stack, X0: Array, link_nodes: IntArray, tri: _Triangulation,
+          k_scale: float) -> tuple[IntArray, Array, IntArray, Array]:
+    """Tie every link node to the plain (template) triangle of its panel that holds it:
+    two bars to the ends of the triangle edge farthest from the node and a hinge about that
+    edge whose wings are the triangle's third corner and the node (rest angle ~0: both
+    wings on one side).  Three constraints on the node's three DOFs, statically
+    determinate: the node follows the triangle without stiffening the panel (an N4B5 panel
+    stays one).  Returns (tie bars (2 n, 2), their k [N/m], tie hinges (n, 4), their k
+    [N m/rad]); ``k_scale`` [N/m] = TIE_FACTOR x E t of the sheet."""
+    gap = np.array([s.gap for s in stack.sites], dtype=np.int64)
+    pn = np.array([[tri.panel_index[int(g + side)][(int(s.i), int(s.j))] for side in (0, 1)]
+                   for g, s in zip(gap, stack.sites, strict=True)], dtype=np.int64)
+    # (o, p) on the lower panel (layer gap), (q, r) on the upper (gap + 1)
+    node_layer = (gap[:, None] + np.array([0, 0, 1, 1])).ravel()
+    node_panel = pn[:, [0, 0, 1, 1]].ravel()
+    nodes = link_nodes.ravel()
+    # every panel has the same number of template triangles: group them by panel
+    n_max = int(tri.panel.max(initial=0)) + 1
+    key = tri.layer * n_max + tri.panel
+    order = np.argsort(key, kind="stable")
+    per = int(np.bincount(key).max())
+    start = np.searchsorted(key[order], node_layer * n_max + node_panel)
+    cand = order[start[:, None] + np.arange(per)]  # (n, per) triangle rows
+    P = X0[tri.triangles[cand]]  # (n, per, 3 corners, 3)
+    x = X0[nodes][:, None]
+    # barycentric coordinates of the node in each candidate (least squares in 3D)
+    e1, e2, dx = P[:, :, 1] - P[:, :, 0], P[:, :, 2] - P[:, :, 0], x - P[:, :, 0]
+    g11, g12, g22 = (np.einsum("npi,npi->np", u, v) for u, v in ((e1, e1), (e1, e2), (e2, e2)))
+    r1, r2 = np.einsum("npi,npi->np", dx, e1), np.einsum("npi,npi->np", dx, e2)
+    det = g11 * g22 - g12**2
+    l1 = (g22 * r1 - g12 * r2) / det
+    l2 = (g11 * r2 - g12 * r1) / det
+    lam = np.stack([1.0 - l1 - l2, l1, l2], -1)  # (n, per, 3)
+    best = np.argmax(lam.min(axis=2), axis=1)
+    rows = np.arange(nodes.size)
+    lam_b = lam[rows, best]
+    if np.any(lam_b.min(axis=1) < -1e-9):
+        raise ValueError("mesh: a link node lies outside its panel (link_panel_mesh 'tied')")
+    corners = tri.triangles[cand[rows, best]]  # (n, 3)
+    Pb = P[rows, best]
+    # the node's distance from each edge (opposite corner i) is lam_i x the altitude h_i
+    area2 = np.linalg.norm(np.cross(Pb[:, 1] - Pb[:, 0], Pb[:, 2] - Pb[:, 0]), axis=1)
+    opp = np.stack([np.linalg.norm(Pb[:, (i + 2) % 3] - Pb[:, (i + 1) % 3], axis=1)
+                    for i in range(3)], 1)
+    dist = lam_b * (area2[:, None] / opp)
+    i = np.argmax(dist, axis=1)
+    ci = corners[rows, i]
+    cj = corners[rows, (i + 1) % 3]
+    ck = corners[rows, (i + 2) % 3]
+    h = dist[rows, i]
+    bars = np.concatenate([np.stack([nodes, cj], 1), np.stack([nodes, ck], 1)])
+    hinges = np.stack([ci, cj, ck, nodes], 1)
+    return (np.sort(bars, axis=1), np.full(bars.shape[0], k_scale), hinges,
+            k_scale * h**2)
 
 
 def _link_triangles(link_nodes: IntArray) -> IntArray:
@@ -581,9 +647,12 @@ class _LinkHinges:
 
 
 def _link_hinges(stack: Stack, X0: Array, link_nodes: IntArray, tri: _Triangulation,
-                 edges: _SheetEdges, link: Material, l_star_over_t: float) -> _LinkHinges:
+                 edges: _SheetEdges, link: Material, l_star_over_t: float,
+                 tied: bool = False) -> _LinkHinges:
     """Each link's bending hinge and its two folding hinges to the panels; a folding
-    hinge's panel wing is the panel node on the side away from the link's lean."""
+    hinge's panel wing is the panel node on the side away from the link's lean (of the
+    hinge's two panel triangles; ``tied``: of the panel's four corners, the hinge then not
+    being a panel edge)."""
     n_links = link_nodes.shape[0]
     if not n_links:
         return _LinkHinges(np.zeros((0, 4), np.int64), np.zeros(0), np.zeros(0, np.int64),
@@ -601,7 +670,8 @@ def _link_hinges(stack: Stack, X0: Array, link_nodes: IntArray, tri: _Triangulat
 
     def panel_wing(a_: IntArray, b_: IntArray, side_sign: float) -> IntArray:
         """The panel wing node of each hinge a-b on the side ``side_sign`` x lean."""
-        cand = edges.wings(a_, b_, X0.shape[0])
+        cand = (panels[:, 1 if side_sign > 0 else 0] if tied
+                else edges.wings(a_, b_, X0.shape[0]))
         mid = 0.5 * (X0[a_] + X0[b_])
         side = side_sign * np.einsum("nki,ni->nk", X0[cand] - mid[:, None], lean)
         return cand[np.arange(cand.shape[0]), np.argmax(side, axis=1)]
@@ -627,7 +697,8 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
                l_star_over_t: float = L_STAR_OVER_T, check_contact: bool = True,
                beta: float | None = None, bar_area: str = "paper",
                sheets: str = "elastic", rigid_factor: float | None = None,
-               link_panel_mesh: str = "embedded") -> StackMesh:
+               link_panel_mesh: str = "embedded", tie_factor: float | None = None
+               ) -> StackMesh:
     """Mesh ``stack`` with its reference (stress-free) state at fold angle ``theta`` [rad].
 
     Parameters
@@ -648,9 +719,14 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
     rigid_factor : that factor for ``sheets = "rigid"`` (default ``RIGID_SHEET_FACTOR``;
         the nonlinear folding paths need a smaller one, ``folding.RIGID_SHEET_FACTOR_PATHS``).
     link_panel_mesh : ``"embedded"`` (the link nodes embedded in a Delaunay patch of the
-        panel, every interior edge a bending hinge with Eq. FBStiffness) or ``"rigid"``
+        panel, every interior edge a bending hinge with Eq. FBStiffness), ``"rigid"``
         (the same patch, its bars and bending hinges ``rigid_factor`` times stiffer: the
-        link-carrying panels no softer than plain ones, an upper bound of their stiffness).
+        link-carrying panels no softer than plain ones, an upper bound of their stiffness)
+        or ``"tied"`` (every panel meshed as a plain one, N4B5 at ``refine = 1``, and each
+        link node tied to the panel triangle holding it by two bars and a hinge,
+        ``TIE_FACTOR``; :func:`_ties`).
+    tie_factor : that factor for ``link_panel_mesh = "tied"`` (default ``TIE_FACTOR``; the
+        folding paths need a smaller one, ``folding.TIE_FACTOR_PATHS``).
     """
     r = int(check_count("refine", refine, 1))
     if sheets not in SHEETS:
@@ -660,13 +736,16 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
                          f"{', '.join(LINK_PANEL_MESHES)}")
     rf = RIGID_SHEET_FACTOR if rigid_factor is None else float(rigid_factor)
     check_range("rigid_factor", rf, 1.0)
+    tf = TIE_FACTOR if tie_factor is None else float(tie_factor)
+    check_range("tie_factor", tf, 1.0)
     sheet_k = sheet.scaled(rf) if sheets == "rigid" else sheet
     st = stack.state(theta, beta, check_contact=check_contact, on_path=False)
     flat = stack.state(0.0, check_contact=False)
     n_links = len(stack.sites)
     lat = _lattice(stack, r)
     link_nodes = lat.n_nodes + np.arange(4 * n_links, dtype=np.int64).reshape(-1, 4)
-    tri = _triangulate_sheets(stack, st, flat, lat, link_nodes, r)
+    tied = link_panel_mesh == "tied"
+    tri = _triangulate_sheets(stack, st, flat, lat, link_nodes, r, embed=not tied)
     X0 = np.vstack([tri.X, st.link_vertices.reshape(-1, 3)])
     X0, tri, link_nodes = _drop_unused_nodes(X0, tri, link_nodes)
     link_tris = _link_triangles(link_nodes)
@@ -680,6 +759,13 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
     scale = np.concatenate([np.broadcast_to(lp_scale, in_lp.shape),
                             np.ones(link_tris.shape[0])])
     bars, k_bar = _bars(X0, all_tris, is_link_tri, sheet_k, link, bar_area, scale)
+    tie_bars = np.zeros(bars.shape[0], bool)
+    tie_h, k_tie_h = np.zeros((0, 4), np.int64), np.zeros(0)
+    if tied and n_links:
+        tb, k_tb, tie_h, k_tie_h = _ties(stack, X0, link_nodes, tri,
+                                         tf * sheet_k.E * sheet_k.t)
+        bars, k_bar = np.concatenate([bars, tb]), np.concatenate([k_bar, k_tb])
+        tie_bars = np.concatenate([tie_bars, np.ones(tb.shape[0], bool)])
     edges = _SheetEdges(tri.triangles)
     sheet_hinges, k_sheet, kind_sheet, crease, tri_of = _sheet_hinges(
         X0, tri, edges, stack, sheet, l_star_over_t)
@@ -687,20 +773,23 @@ def mesh_stack(stack: Stack, theta: float, sheet: Material = PAPERBOARD,
         k_sheet = np.where(kind_sheet == HINGE_BEND, rf * k_sheet, k_sheet)
     if link_panel_mesh == "rigid":  # the link panels' own bending hinges
         k_sheet = np.where((kind_sheet == HINGE_BEND) & in_lp[tri_of], rf * k_sheet, k_sheet)
-    lh = _link_hinges(stack, X0, link_nodes, tri, edges, link, l_star_over_t)
+    lh = _link_hinges(stack, X0, link_nodes, tri, edges, link, l_star_over_t, tied)
     model = BarHingeModel(
-        X0=X0, bars=bars, k_bar=k_bar, hinges=np.concatenate([sheet_hinges, lh.hinges]),
-        k_hinge=np.concatenate([k_sheet, lh.k]),
-        hinge_kind=np.concatenate([kind_sheet, lh.kind]),
+        X0=X0, bars=bars, k_bar=k_bar,
+        hinges=np.concatenate([sheet_hinges, lh.hinges, tie_h]),
+        k_hinge=np.concatenate([k_sheet, lh.k, k_tie_h]),
+        hinge_kind=np.concatenate([kind_sheet, lh.kind,
+                                   np.full(tie_h.shape[0], HINGE_TIE, np.int64)]),
     )
     link_hinge_ids = sheet_hinges.shape[0] + np.arange(3 * n_links).reshape(3, -1).T
-    crease = np.concatenate([crease, np.full((lh.hinges.shape[0], 5), -1, np.int64)])
+    crease = np.concatenate([crease, np.full((lh.hinges.shape[0] + tie_h.shape[0], 5), -1,
+                                             np.int64)])
     tri_layer_all = np.concatenate([tri.layer, np.full(link_tris.shape[0], -1)])
     return StackMesh(model=model, stack=stack, theta=st.theta, refine=r,
                      layer_vertex_ij=tri.vertex_ij, layer_vertex_nodes=tri.vertex_nodes,
                      link_nodes=link_nodes, link_panels=lh.panels, link_lean=lh.lean,
                      link_sign=lh.sign, link_hinges=link_hinge_ids, triangles=all_tris,
-                     tri_layer=tri_layer_all, crease=crease)
+                     tri_layer=tri_layer_all, crease=crease, tie_bars=tie_bars)
 
 
 def mesh_sheet(cell: MiuraCell, nx: int, ny: int, theta: float = 0.0,

@@ -43,7 +43,8 @@ from .elements import (
     wrap_to_pi,
 )
 
-__all__ = ["BarHingeModel", "SparseAssembler", "HINGE_FOLD", "HINGE_BEND", "HINGE_LINK"]
+__all__ = ["BarHingeModel", "SparseAssembler", "HINGE_FOLD", "HINGE_BEND", "HINGE_LINK",
+           "HINGE_TIE"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -51,6 +52,7 @@ IntArray = NDArray[np.int64]
 HINGE_FOLD = 0  # folding hinge on a sheet crease
 HINGE_BEND = 1  # bending hinge inside a panel (sheet or link)
 HINGE_LINK = 2  # folding hinge between a link and a sheet panel
+HINGE_TIE = 3  # stiff hinge tying a link node to its panel out of plane (link_panel_mesh "tied")
 
 class SparseAssembler:
     """Upper-triangle sparsity pattern of the free-DOF tangent and its scatter maps.

@@ -70,8 +70,9 @@ class StiffnessParams(AssemblyParams):
                         "BarArea) or rigid (only the creases and the links deform)",
                         choices=("elastic", "rigid"))
     link_panel_mesh: str = param("embedded", "reading of the link-carrying panels: the "
-                                 "embedded Delaunay patch as it is, or the same patch rigid",
-                                 choices=("embedded", "rigid"))
+                                 "embedded Delaunay patch as it is, the same patch rigid, or "
+                                 "plain (N4B5) panels with the link nodes tied to them",
+                                 choices=("embedded", "rigid", "tied"))
     readings: bool = param(True, "compute the readings table (eta*, K*, exponents of each "
                            "reading of the bar areas, sheets and link panels)")
 
@@ -187,7 +188,8 @@ class FoldingPathsParams(AssemblyParams):
                                       "K_B x this factor (a sensitivity check; 1: skip)",
                                       lo=1.0, hi=1e6)
     readings: bool = param(True, "the eta != 90 deg paths again under the other readings of "
-                           "the bar areas and sheets (merlin, rigid_sheets, both)")
+                           "the bar areas, sheets and link panels (merlin, rigid_sheets, "
+                           "rigid_link_panels; tied_link_panels in the full run only)")
 
 
 class FoldingPaths(Pipeline):

@@ -44,7 +44,7 @@ from ..validation import check_range
 from .linalg import factorize
 from .materials import MYLAR, PAPERBOARD, Material
 from .mesh import SUPPORTS, StackMesh, fixed_dofs, mesh_stack
-from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, BarHingeModel
+from .model import HINGE_BEND, HINGE_FOLD, HINGE_LINK, HINGE_TIE, BarHingeModel
 
 if TYPE_CHECKING:
     from .pipelines import StiffnessParams
@@ -190,6 +190,7 @@ READINGS: dict[str, dict[str, str]] = {
     "rigid_sheets": dict(sheets="rigid"),  # only the creases and the links deform
     "merlin_rigid_sheets": dict(bar_area="merlin", sheets="rigid"),
     "rigid_link_panels": dict(link_panel_mesh="rigid"),  # the link-carrying panels only
+    "tied_link_panels": dict(link_panel_mesh="tied"),  # N4B5 panels, links tied to them
 }
 READING_DEFAULTS = dict(bar_area="paper", sheets="elastic", link_panel_mesh="embedded")
 
@@ -200,7 +201,7 @@ def reading_options(name: str) -> dict[str, str]:
 
 
 ENERGY_GROUPS = ("link_bars", "sheet_bars", "link_bending", "link_hinges",
-                 "bending_link_panels", "bending_plain_panels", "sheet_folds", "locks")
+                 "bending_link_panels", "bending_plain_panels", "sheet_folds", "locks", "ties")
 
 
 def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
@@ -217,7 +218,8 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
     x, y, z), by element group (:data:`ENERGY_GROUPS`): bars inside links / all other
     bars; bending hinges inside links / in the sheet panels that carry link nodes / in
     the other panels; link-to-panel folding hinges; unlocked sheet creases; locked
-    creases.  ``"K"`` is 1 / (2 U) [N/m] for the 1 N load, equal to the stiffness
+    creases; the ties of ``link_panel_mesh = "tied"`` (bars and hinges; 0 otherwise).
+    ``"K"`` is 1 / (2 U) [N/m] for the 1 N load, equal to the stiffness
     K_axis (energy route: a check of the compliance).
     """
     if axis not in (0, 1, 2):
@@ -230,18 +232,20 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
     e_bar = 0.5 * model.k_bar * dL**2
     e_hinge = 0.5 * model.k_hinge * dphi**2
     in_link_bar = mesh.link_bars  # all nodes in ONE link (not merely link nodes)
+    tie = mesh.tie_bars
     hl = model.hinges >= mesh.n_lattice_nodes
     kind = model.hinge_kind
     sheet_bend = mesh.sheet_bending
     locked = (kind == HINGE_FOLD) & (model.k_hinge > mesh.model.k_hinge * (1 + 1e-12))
     groups = {
-        "link_bars": e_bar[in_link_bar].sum(), "sheet_bars": e_bar[~in_link_bar].sum(),
+        "link_bars": e_bar[in_link_bar].sum(), "sheet_bars": e_bar[~in_link_bar & ~tie].sum(),
         "link_bending": e_hinge[(kind == HINGE_BEND) & ~sheet_bend].sum(),
         "link_hinges": e_hinge[kind == HINGE_LINK].sum(),
         "bending_link_panels": e_hinge[sheet_bend & hl.any(axis=1)].sum(),
         "bending_plain_panels": e_hinge[sheet_bend & ~hl.any(axis=1)].sum(),
         "sheet_folds": e_hinge[(kind == HINGE_FOLD) & ~locked].sum(),
         "locks": e_hinge[(kind == HINGE_FOLD) & locked].sum(),
+        "ties": e_bar[tie].sum() + e_hinge[kind == HINGE_TIE].sum(),
     }
     total = float(sum(groups.values()))
     out = {g: float(e / total) for g, e in groups.items()}

@@ -7,10 +7,12 @@ import pytest
 import origami_core.mechanics.mesh as mesh_mod
 from origami_core import Link, MiuraCell
 from origami_core.cases import CaseError, parse_params
+from origami_core.mechanics.elements import bar_lengths, dihedral_angles
 from origami_core.mechanics.materials import triangle_bar_stiffness
-from origami_core.mechanics.model import HINGE_FOLD
+from origami_core.mechanics.model import HINGE_BEND, HINGE_FOLD, HINGE_TIE
 from origami_core.mechanics.pipelines import StiffnessParams
-from origami_core.mechanics.stiffness import locked_mesh, locked_stiffness
+from origami_core.mechanics.stiffness import energy_shares, locked_mesh, locked_stiffness
+from origami_core.stack import Stack
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
 EQUILATERAL = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, np.sqrt(3) / 2, 0.0]]])
@@ -64,9 +66,13 @@ def test_bar_area_reading_is_validated():
     with pytest.raises(ValueError, match="sheets"):
         locked_mesh(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45), sheets="stiff")
     with pytest.raises(CaseError, match="link_panel_mesh"):
-        parse_params(StiffnessParams, {"link_panel_mesh": "tied"})
+        parse_params(StiffnessParams, {"link_panel_mesh": "glued"})
+    assert parse_params(StiffnessParams, {"link_panel_mesh": "tied"}).link_panel_mesh == "tied"
     with pytest.raises(ValueError, match="link_panel_mesh"):
-        locked_mesh(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45), link_panel_mesh="tied")
+        locked_mesh(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45), link_panel_mesh="glued")
+    with pytest.raises(ValueError, match="tie_factor"):
+        mesh_mod.mesh_stack(Stack.basic_assembly(CELL, Link(np.deg2rad(56), 0.02)),
+                            np.deg2rad(45), link_panel_mesh="tied", tie_factor=0.5)
 
 
 def test_rigid_link_panels_stiffen_exactly_the_panels_that_carry_links():
@@ -118,3 +124,67 @@ def test_rigid_sheet_limit_is_converged(monkeypatch):
     assert np.allclose(K5[:2], K6[:2], rtol=1e-3)
     Ke = np.array(list(locked_stiffness(CELL, link, np.deg2rad(45)))[:3])
     assert np.all(K5[:2] > 5 * Ke[:2])  # the elastic panels carry most of the compliance
+
+
+def test_tied_link_panels_are_plain_n4b5_panels_with_determinate_ties():
+    """link_panel_mesh = "tied": every one of the 12 panels is 2 triangles with one bending
+    hinge (N4B5), the 8 links 2 triangles each (40 triangles, 56 nodes, 168 DOF), and each
+    of the 32 link nodes has exactly three tie constraints (two bars, one hinge) whose
+    gradients in its own coordinates are independent: it follows its panel triangle and
+    adds no redundant constraint (no stiffening) to the panel."""
+    m = locked_mesh(CELL, Link(np.deg2rad(56), 0.02), np.deg2rad(45), link_panel_mesh="tied")
+    M = m.model
+    c = m.counts
+    assert (c["nodes"], c["dof"], c["triangles"]) == (56, 168, 40)
+    assert int(m.sheet_bending.sum()) == 12  # one diagonal per panel
+    assert int(np.sum(M.hinge_kind == HINGE_BEND)) == 12 + 8  # + the link diagonals
+    tie_h = np.flatnonzero(M.hinge_kind == HINGE_TIE)
+    assert tie_h.size == 32 and int(m.tie_bars.sum()) == 64
+    nodes = m.link_nodes.ravel()
+    assert np.array_equal(np.sort(M.hinges[tie_h, 3]), np.sort(nodes))
+    _, gL = bar_lengths(M.X0, M.bars[m.tie_bars], 1)
+    _, gp = dihedral_angles(M.X0, M.hinges[tie_h], 1)
+    for n in nodes:
+        rows = [gL[k, 3 * list(b).index(n): 3 * list(b).index(n) + 3]
+                for k, b in enumerate(M.bars[m.tie_bars]) if n in b]
+        rows.append(gp[list(M.hinges[tie_h, 3]).index(n), 9:12] * 0.01)  # [1/m] -> ~1
+        J = np.array(rows)
+        assert J.shape == (3, 3)
+        s_ = np.linalg.svd(J, compute_uv=False)
+        assert s_[-1] > 1e-3 * s_[0]
+
+
+def test_tied_link_panels_stiffness_is_converged_in_the_tie_factor(monkeypatch):
+    """K_x, K_y with ties 1e3 x E1 t1 (default) within 0.1 % of 1e5; the ties hold < 0.1 %
+    of the strain energy; the links then carry a larger share than with the embedded patch."""
+    link = Link(np.deg2rad(56), 0.02)
+    K3 = np.array(list(locked_stiffness(CELL, link, np.deg2rad(45), link_panel_mesh="tied")))
+    monkeypatch.setattr(mesh_mod, "TIE_FACTOR", 1e5)
+    K5 = np.array(list(locked_stiffness(CELL, link, np.deg2rad(45), link_panel_mesh="tied")))
+    assert np.allclose(K3[:2], K5[:2], rtol=1e-3)
+    monkeypatch.setattr(mesh_mod, "TIE_FACTOR", 1e3)
+    sh = energy_shares(CELL, link, np.deg2rad(45), 0, link_panel_mesh="tied")
+    assert sh["ties"] < 1e-3
+    assert sh["K"] == pytest.approx(K3[0], rel=1e-9)  # energy route = compliance route
+    el = energy_shares(CELL, link, np.deg2rad(45), 0)
+    assert sh["link_bars"] > el["link_bars"]
+    assert el["ties"] == 0.0
+
+
+def test_tied_link_panels_fold_on_a_short_path(monkeypatch):
+    """With the paths' tie factor (folding.TIE_FACTOR_PATHS) MGDCM converges to tol 1e-8;
+    with the locked-stiffness factor 1e3 it cannot (residual floor ~1e-5, round-off)."""
+    import origami_core.mechanics.folding as folding
+    from origami_core.mechanics.folding import fold_path, folding_setup
+
+    st = Stack.basic_assembly(CELL, Link(np.deg2rad(60), 0.02))
+    s = folding_setup(st, theta0=np.deg2rad(2.0), perturb="edges_bottom",
+                      link_panel_mesh="tied")
+    fp = fold_path(s, n_steps=4, lam0=0.2, theta_max=np.deg2rad(70.0))
+    assert fp.path.converged and fp.path.n_increments == 4
+    monkeypatch.setattr(folding, "TIE_FACTOR_PATHS", mesh_mod.TIE_FACTOR)
+    s3 = folding_setup(st, theta0=np.deg2rad(2.0), perturb="edges_bottom",
+                       link_panel_mesh="tied")
+    assert not fold_path(s3, n_steps=1, lam0=0.2, theta_max=np.deg2rad(70.0)).path.converged
+    assert fp.theta[-1] > np.deg2rad(4.0)
+    assert np.max(np.abs(fp.beta - fp.beta_rigid)) < np.deg2rad(3.4)  # full path: 3.32 deg

@@ -127,7 +127,7 @@ def test_stiffness_case_quick(quick_runs):
     # K* magnitude (full run 6.78e4 N/m, eta* 51.6 deg; docs/mechanics.md "Readings")
     rd = s["readings"]
     assert set(rd) == {"paper", "merlin", "rigid_sheets", "merlin_rigid_sheets",
-                       "rigid_link_panels"}
+                       "rigid_link_panels", "tied_link_panels"}
     assert rd["paper"]["eta_star_deg"] == s["eta_star_deg"]
     assert rd["paper"]["K_star_N_per_m"] == s["K_star_N_per_m"]
     assert rd["paper"]["exponent_t"] == s["exponent_t"]
