@@ -59,7 +59,7 @@ from .unitcell import plate_cell
 
 __all__ = ["CloakSpec", "CloakDesign", "derive_design", "cloak_stack", "plate_polylines",
            "ground_scene", "object_scene", "cloak_scene", "PLATE_MODELS", "OPENINGS",
-           "ARRANGEMENTS", "SceneLayout"]
+           "ARRANGEMENTS", "READING_2D", "ACRYLIC_THICKNESSES", "SceneLayout"]
 
 Array = NDArray[np.float64]
 _D = np.deg2rad
@@ -86,6 +86,18 @@ links for the paper's 9 and 80; plates stop ``clearance`` short of the axis);
 ``"chevron"``, one Stack whose every sheet is one chevron plate, its right part
 tilted down towards +x, the rest mirrored, joined at x = 0 (the paper's nine
 plates and 80 links)."""
+
+READING_2D: dict[str, str] = {"opening": "slit", "arrangement": "chevron"}
+"""CloakSpec overrides of the paper-2D reading (docs/acoustics_readings.md): 8 mm
+slits at 5 cm and the paper's count, nine chevron plates on 80 links.  The
+slit-matched triangle is small (w = 0.79 m for t = 3 mm): with the 5 cm Miura
+panels only the chevron sheets fit every layer ("mirrored" needs a <= 2 cm)."""
+
+ACRYLIC_THICKNESSES: tuple[float, ...] = (1.5e-3, 2e-3, 3e-3, 4.5e-3, 6e-3)
+"""Plate thicknesses [m] to report the cloak against: the paper names acrylic
+plates but prints no thickness; 1.5 mm is the one acrylic thickness it prints
+(the rigid prototype, Sec. "Elastic folding paths"), 6 mm a stated upper end of the
+range; 3 mm is the assumed default ``t``.  Never chosen by the 300 Hz ratio."""
 
 
 @dataclass(frozen=True)

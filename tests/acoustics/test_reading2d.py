@@ -101,3 +101,22 @@ def test_slit_design_scene_models():
 
     n_holes = sum(len(h) for h in plate_polylines(des)[1])
     assert pieces == pytest.approx(full - n_holes * S, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_reading2d_literal_slits_match_their_transfer_impedance():
+    """The reading's resolved 8 mm slits (zero-thickness plates, READING_2D) against
+    cracks with the zero-thickness slit inertance: the same check as the hole design's
+    (tests/acoustics/test_cloak.py), on the slit-matched triangle and chevron plates."""
+    from acoustics.cloak import READING_2D
+    from acoustics.design import slit_inertance
+    from acoustics.evaluate import solve_point
+    from acoustics.solve import SolverOptions
+
+    des = derive_design(**READING_2D, cell_model="formula")
+    lay = SceneLayout()
+    opts = SolverOptions(ppw=10, h_plate=0.004)  # 2 elements across a slit
+    s_lit = solve_point(cloak_scene(des, lay, "literal_slit"), 300.0, opts, 0.05)["s"]
+    twin = cloak_scene(des, lay, "impedance", plate_volume=False, ell=slit_inertance(0.0, S, P))
+    s_imp = solve_point(twin, 300.0, opts, 0.05)["s"]
+    assert s_lit == pytest.approx(s_imp, rel=0.03)
