@@ -7,7 +7,10 @@
    7-layer one is 23,655 free DOF, 848k nonzeros): each factorisation of
    mechanics.linalg, one thread, timed (best of 2; PARDISO and the METIS ordering split
    into the once-per-pattern part and the per-tangent part) with its residual
-   |K x - b| / |b| and its distance from SuperLU's solution, for two right-hand sides.
+   |K x - b| / |b| and its distance from SuperLU's solution (max norm over max |x|), for
+   two right-hand sides; then with one step of iterative refinement (extended-precision
+   residual, Factorization.solve(refine=1)): its cost and the distance from SuperLU's
+   refined solution (the issue's 1e-10).
 2. A Newton step of that stack in an MGDCM path (tangent assembly + factorisation +
    two solves, path wall time / factorisations) with banded Cholesky and the optional
    routes, the issue's goal <= 0.5 s at 7 layers.
@@ -68,7 +71,9 @@ def tangent_table(n_layers: int, n_cells: int, reps: int) -> None:
     b = np.random.default_rng(0).standard_normal((K.shape[0], 2))
     print(f"{n_layers} layer(s) of {n_cells}x{n_cells} cells: {asm.n_free} free DOF, "
           f"{K.nnz} nonzeros, load {load()}", flush=True)
-    ref = factorize_data(asm, data, method="superlu").solve(b)
+    ref_fac = factorize_data(asm, data, method="superlu")
+    ref = ref_fac.solve(b)
+    ref1 = ref_fac.solve(b, refine=1)
     with blas_threads(1):
         for m in methods():
             t_first = time.perf_counter()
@@ -81,8 +86,12 @@ def tangent_table(n_layers: int, n_cells: int, reps: int) -> None:
             x = fac.solve(b)
             res = np.linalg.norm(K @ x - b) / np.linalg.norm(b)
             diff = np.abs(x - ref).max() / np.abs(ref).max()
+            tr = best(lambda fac=fac: fac.solve(b, refine=1), 2)
+            x1 = fac.solve(b, refine=1)
+            diff1 = np.abs(x1 - ref1).max() / np.abs(ref1).max()
             print(f"   {fac.method:16s} factorisation {t:8.3f} s (first call {t_first:7.3f} s), "
-                  f"2 solves {ts:6.3f} s, |Kx - b|/|b| {res:.1e}, vs SuperLU {diff:.1e}",
+                  f"2 solves {ts:6.3f} s, |Kx - b|/|b| {res:.1e}, vs SuperLU {diff:.1e}; "
+                  f"refined once: 2 solves {tr:6.3f} s, vs SuperLU refined {diff1:.1e}",
                   flush=True)
 
 

@@ -54,6 +54,7 @@ DENSE_MAX_FLOPS = 1.5e9  # dense LU fallback (n^3/3) of a failed banded Cholesky
 # the probe does not time banded where n kd^2 exceeds this many times PARDISO's own count of
 # its factorisation flops (7 layers: banded 3.4 s against PARDISO 0.28 s, 12x)
 PROBE_SKIP_RATIO = 8.0
+PARDISO_SPD, PARDISO_INDEFINITE = 2, -2  # PARDISO matrix types tried in this order
 
 
 class Factorization:
@@ -213,8 +214,9 @@ def nested_dissection(rows: NDArray[np.int64], cols: NDArray[np.int64], n: int
 
 
 class _Pardiso:
-    """One MKL PARDISO handle on a fixed upper-triangle pattern (real symmetric indefinite,
-    mtype -2, Bunch-Kaufman pivoting, METIS ordering) holding up to ``MAXFCT`` numeric
+    """One MKL PARDISO handle on a fixed upper-triangle pattern (``mtype`` 2: real symmetric
+    positive definite, Cholesky; -2: real symmetric indefinite, Bunch-Kaufman pivoting;
+    METIS ordering) holding up to ``MAXFCT`` numeric
     factorisations (PARDISO's ``mnum``) that share ONE symbolic analysis: :meth:`factor`
     runs the analysis (phase 11) on the first matrix only and a numeric factorisation
     (phase 22) into factor ``mnum`` on every matrix; :meth:`solve` is phase 33.
@@ -222,12 +224,14 @@ class _Pardiso:
 
     MAXFCT = 4  # numeric factorisations kept at once (the solvers use 2 buffer slots)
 
-    def __init__(self, rows: NDArray[np.int64], cols: NDArray[np.int64], n: int) -> None:
+    def __init__(self, rows: NDArray[np.int64], cols: NDArray[np.int64], n: int,
+                 mtype: int = -2) -> None:
         import weakref
 
         import pypardiso
 
-        ps = self.ps = pypardiso.PyPardisoSolver(mtype=-2)
+        self.mtype = mtype
+        ps = self.ps = pypardiso.PyPardisoSolver(mtype=mtype)
         ps.libmkl.MKL_Set_Num_Threads(BLAS_THREADS)
         for i, v in ((1, 1), (2, 2), (10, 8), (11, 0), (13, 0), (21, 1), (24, 0), (12, 0),
                      (56, 1), (19, -1)):  # own iparm; METIS; perturbation 1e-8; no scaling;
@@ -242,7 +246,7 @@ class _Pardiso:
         # PARDISO keeps a pointer to each factor's values (iterative refinement in phase 33)
         self._data = np.zeros((self.MAXFCT, rows.size))
         self.finalizer = weakref.finalize(self, _Pardiso._release, ps, self.ia, self.ja, n,
-                                          self.MAXFCT)
+                                          self.MAXFCT, mtype)
 
     def _call(self, phase: int, b: Array, mnum: int = 1) -> Array:
         import ctypes
@@ -256,19 +260,21 @@ class _Pardiso:
         ps._mkl_pardiso(ps.pt.ctypes.data_as(ctypes.POINTER(ps._pt_type[0])),
                         ctypes.byref(ctypes.c_int32(self.MAXFCT)),
                         ctypes.byref(ctypes.c_int32(mnum)),
-                        ctypes.byref(ctypes.c_int32(-2)), ctypes.byref(ctypes.c_int32(phase)),
+                        ctypes.byref(ctypes.c_int32(self.mtype)),
+                        ctypes.byref(ctypes.c_int32(phase)),
                         ctypes.byref(ctypes.c_int32(self.n)),
                         self._data[mnum - 1].ctypes.data_as(f64),
                         self.ia.ctypes.data_as(i32), self.ja.ctypes.data_as(i32),
                         ps.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(b.shape[1])),
                         ps.iparm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(0)),
                         b.ctypes.data_as(f64), x.ctypes.data_as(f64), ctypes.byref(err))
+        self.error = err.value
         if err.value != 0:
             raise RuntimeError(f"PARDISO phase {phase} error {err.value}")
         return x
 
     @staticmethod
-    def _release(ps, ia, ja, n, maxfct) -> None:  # phase -1: free PARDISO's memory
+    def _release(ps, ia, ja, n, maxfct, mtype) -> None:  # phase -1: free PARDISO's memory
         import ctypes
 
         i32 = ctypes.POINTER(ctypes.c_int32)
@@ -277,7 +283,7 @@ class _Pardiso:
         vp = dummy.ctypes.data_as(ctypes.c_void_p)
         ps._mkl_pardiso(ps.pt.ctypes.data_as(ctypes.POINTER(ps._pt_type[0])),
                         ctypes.byref(ctypes.c_int32(maxfct)), ctypes.byref(ctypes.c_int32(1)),
-                        ctypes.byref(ctypes.c_int32(-2)), ctypes.byref(ctypes.c_int32(-1)),
+                        ctypes.byref(ctypes.c_int32(mtype)), ctypes.byref(ctypes.c_int32(-1)),
                         ctypes.byref(ctypes.c_int32(n)), vp,
                         ia.ctypes.data_as(i32), ja.ctypes.data_as(i32),
                         ps.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(1)),
@@ -347,8 +353,11 @@ class _Layouts:
         self.probe_s: dict[str, float] = {}  # those timings [s]
         self.rows, self.cols = r, c
         self._nd: NDArray[np.int64] | None = None  # METIS ordering (superlu-nd), once
-        self._pardiso: _Pardiso | None = None  # one analysis, a factor per buffer slot
+        # PARDISO: per mtype (2 Cholesky, -2 indefinite) one handle, i.e. one analysis,
+        # with a numeric factor per buffer slot; the slots whose last tangent was indefinite
+        self._pardiso: dict[int, _Pardiso] = {}
         self._mnum: dict[str, int] = {}
+        self.indefinite: set[str] = set()
 
     def nd_perm(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """The nested-dissection ordering and its inverse, computed on first use."""
@@ -358,19 +367,19 @@ class _Layouts:
             self._nd_inv[self._nd] = np.arange(self.n)
         return self._nd, self._nd_inv
 
-    def pardiso(self, reuse: bool | str) -> tuple[_Pardiso, int]:
-        """The PARDISO handle and factor number of buffer slot ``reuse``: every slot of the
-        pattern shares the handle's symbolic analysis (up to ``_Pardiso.MAXFCT`` slots;
-        False, or a slot beyond them, gets a fresh handle)."""
+    def pardiso(self, reuse: bool | str, mtype: int = PARDISO_SPD) -> tuple[_Pardiso, int]:
+        """The PARDISO handle of matrix type ``mtype`` and factor number of buffer slot
+        ``reuse``: every slot of the pattern shares the handle's symbolic analysis (up to
+        ``_Pardiso.MAXFCT`` slots; False, or a slot beyond them, gets a fresh handle)."""
         if reuse is not False:
-            if self._pardiso is None:
-                self._pardiso = _Pardiso(self.rows, self.cols, self.n)
+            if mtype not in self._pardiso:
+                self._pardiso[mtype] = _Pardiso(self.rows, self.cols, self.n, mtype)
             key = str(reuse)
             if key not in self._mnum and len(self._mnum) < _Pardiso.MAXFCT:
                 self._mnum[key] = len(self._mnum) + 1
             if key in self._mnum:
-                return self._pardiso, self._mnum[key]
-        return _Pardiso(self.rows, self.cols, self.n), 1
+                return self._pardiso[mtype], self._mnum[key]
+        return _Pardiso(self.rows, self.cols, self.n, mtype), 1
 
     def zeros(self, name: str, shape: tuple[int, int], reuse: bool | str) -> Array:
         """A zeroed Fortran-order array; with ``reuse`` the one kept under (name, reuse)."""
@@ -524,15 +533,29 @@ def _factorize(lay: _Layouts, asm: SparseAssembler, data: Array, what: str, rcon
         fac._solve = lambda b: inner(b[perm])[ip]
         return fac
     if method == "pardiso":
-        pd, mnum = lay.pardiso(reuse)
-        if not pd.diag_ok:  # PARDISO needs every diagonal entry stored
-            return factorize(asm.csc(data), what, rcond)
-        with blas_threads(BLAS_THREADS):
-            try:
-                pos_def, perturbed = pd.factor(data, mnum)
-                _check_pivots(pd.pivots(mnum), what, rcond)  # a mechanism: tiny pivots
-            except RuntimeError:
-                perturbed, pos_def = 1, False
+        # Cholesky first (mtype 2, 0.29 against 0.42 s indefinite on the 3-layer tangent):
+        # a tangent that is not positive definite stops it with error -4 and is factorised
+        # indefinite (mtype -2), as is the next tangent of the same slot, until one is
+        # positive definite again
+        key = str(reuse)
+        for mtype in (PARDISO_SPD, PARDISO_INDEFINITE):
+            if mtype == PARDISO_SPD and key in lay.indefinite:
+                continue
+            pd, mnum = lay.pardiso(reuse, mtype)
+            if not pd.diag_ok:  # PARDISO needs every diagonal entry stored
+                return factorize(asm.csc(data), what, rcond)
+            with blas_threads(BLAS_THREADS):
+                try:
+                    pos_def, perturbed = pd.factor(data, mnum)
+                    _check_pivots(pd.pivots(mnum), what, rcond)  # a mechanism: tiny pivots
+                except RuntimeError:
+                    if mtype == PARDISO_SPD and pd.error == -4:  # not positive definite
+                        lay.indefinite.add(key)
+                        continue
+                    perturbed, pos_def = 1, False
+            if mtype == PARDISO_INDEFINITE and pos_def:
+                lay.indefinite.discard(key)
+            break
         if perturbed:  # tiny pivots perturbed: near-singular; SuperLU tests the pivot ratio
             fac = factorize(asm.csc(data), what, rcond)
             fac.positive_definite = False
