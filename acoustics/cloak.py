@@ -27,7 +27,8 @@ bottom layer's lattice origin.  ``arrangement`` (:data:`ARRANGEMENTS`) says
 how the left half is made: ``"mirrored"``, the mirror image of the right
 half's Stack (one Stack per half, both identical); ``"chevron"``, one Stack
 whose sheets span both halves as chevrons folded at x = 0 (step 4 then fits
-each sheet into its layer's chord unfolded about the axis).
+each sheet into its layer's chord unfolded about the axis; while folding, each
+layer slides along its plate line so that its apex stays on the axis).
 """
 
 from __future__ import annotations
@@ -362,7 +363,9 @@ def _placed_pieces(design: CloakDesign, theta: float
     if design.spec.arrangement == "mirrored":
         return lines, holes, [lambda q, apex=True: [q, q * _MIRROR]] * len(lines), state
     # chevron: the apex is the material point of each piece that lies on the symmetry
-    # axis x = 0 when deployed (arc length along the cut = length in the panel)
+    # axis x = 0 when deployed (arc length along the cut = length in the panel); while
+    # folding, each layer slides along its own plate line to keep it there, so both arms
+    # shrink towards the axis and the layers keep the Stack's normal spacing
     flat, _ = place(design.stack.state(0.0).cross_section())
     if len(flat) != len(lines):
         raise ValueError("chevron plates need one piece per sheet at every theta")
@@ -375,15 +378,16 @@ def _placed_pieces(design: CloakDesign, theta: float
         sigma = np.interp(0.0, q0[:, 0], arc0)  # x rises along the deployed (straight) cut
         arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
         top = np.array([np.interp(sigma, arc, q[:, 0]), np.interp(sigma, arc, q[:, 1])])
-        maps.append(partial(_chevron, u=u, y_apex=float(top @ u), shift=float(top[0])))
+        maps.append(partial(_chevron, u=u, y_apex=float(top @ u), shift=float(top[0] / u[0])))
     return lines, holes, maps, state
 
 
 def _chevron(q: Array, apex: bool = True, *, u: Array, y_apex: float, shift: float
              ) -> list[Array]:
-    """Points ``q`` of a piece in the right half's frame on the chevron [m]: moved by
-    ``-shift`` along x (the apex onto x = 0), the part with ``q . u < y_apex``
-    reflected across the apex's normal and mirrored onto the left half."""
+    """Points ``q`` of a piece in the right half's frame on the chevron [m]: slid by
+    ``-shift`` along the plate direction ``u`` (the apex onto x = 0, the normal offsets
+    kept), the part with ``q . u < y_apex`` reflected across the apex's normal and
+    mirrored onto the left half."""
     y = q @ u
     if apex:  # a vertex where a segment crosses the apex, so the kink is exact
         cross = np.flatnonzero((y[:-1] - y_apex) * (y[1:] - y_apex) < 0.0)
@@ -391,7 +395,7 @@ def _chevron(q: Array, apex: bool = True, *, u: Array, y_apex: float, shift: flo
         q = np.insert(q, cross + 1, q[cross] + f * (q[cross + 1] - q[cross]), axis=0)
         y = q @ u
     left = y < y_apex
-    out = q - np.array([shift, 0.0])
+    out = q - shift * u
     out[left] += 2.0 * (y_apex - y[left])[:, None] * u
     out[left, 0] *= -1.0
     return [out]

@@ -110,6 +110,9 @@ def test_chevron_folds_at_the_axis_while_deploying(chevron):
         i, i0 = (np.flatnonzero(np.abs(q[:, 0]) < 1e-12) for q in (ln, ln0))
         assert i.size == 1 and arc[i[0]] == pytest.approx(arc0[i0[0]], rel=1e-12)
         assert arc[-1] == pytest.approx(arc0[-1], rel=1e-12)  # rigid panels keep their length
+    # each layer slides along its own line: the folded plates stay clear of the object
+    # (Scene checks every plate against the obstacle)
+    assert len(cloak_scene(chevron, SceneLayout(), "impedance", theta=th).plates) == 9
 
 
 def test_arrangement_is_validated():
