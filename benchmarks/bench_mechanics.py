@@ -23,11 +23,17 @@ All timings are best-of-N wall times (the 2-core machine is shared with other jo
    step (tangent assembly + factorisation + solves) against DOF and its log-log slope;
    the factorisations of the last tangent timed explicitly (SuperLU, banded Cholesky).
 
+5. Layers (issue 12, item 5): eta* and K* of the locked assembly against the number of
+   sheets (stiffness.layered_assembly: 2..7 sheets of 2 x 3 panels, eight links per gap,
+   staggered v = 1/3, 2/3; the stiffness case's defaults, eta* on its 1 deg search grid),
+   under the default reading and rigid sheets, with the log-log slope of K* against the
+   number of link gaps; the paper's two sheets (v = 1/2) beside them.
+
 The Newton corrector is the default; ``corrector="modified"`` (chord steps reusing the
 factorisation, solvers.mgdcm) is timed next to it: total path time, iteration and
 factorisation counts, and the largest difference of the path from the Newton one.
 
-    python benchmarks/bench_mechanics.py --only sheet|basic|sweep|stack [--smoke]
+    python benchmarks/bench_mechanics.py --only sheet|basic|sweep|stack|layers [--smoke]
 """
 
 from __future__ import annotations
@@ -219,6 +225,47 @@ def stack_scaling(layers: tuple[int, ...], n_cells: int, n_inc: int,
                   f"{np.polyfit(ld[k:], np.log(superlu[k:]), 1)[0]:.2f}")
 
 
+def layers(n_layers: tuple[int, ...], step_deg: float) -> None:
+    """eta* and K* of the locked layered assembly against the number of sheets."""
+    from origami_core.cases import parse_params
+    from origami_core.mechanics.pipelines import StiffnessParams
+    from origami_core.mechanics.stiffness import EtaStarSearch, locked_mesh
+
+    p = parse_params(StiffnessParams, {})
+    search = EtaStarSearch(p, np.deg2rad(step_deg))
+    print(f"locked layered assembly (stiffness case defaults: theta {np.rad2deg(p.theta):g} "
+          f"deg, supports {p.supports}, locks {p.locks}), eta* on a {step_deg:g} deg grid")
+    for reading, over in (("paper", {}), ("rigid_sheets", {"sheets": "rigid"})):
+        gaps, ks = [], []
+        # the paper's two sheets (v = 1/2, not in the fit), then the staggered series (two
+        # sheets at v = 1/3 as the first gap of every taller stack)
+        rows = [(2, {}, "2 (the paper's v = 1/2, not fitted)", False)] + [
+            (n, {"v": 1 / 3} if n == 2 else {}, f"{n}" + (" (v = 1/3)" if n == 2 else ""), True)
+            for n in n_layers]
+        for n, extra, label, fit in rows:
+            t0 = time.perf_counter()
+            e, k = search.star(n_layers=n, **over, **extra)
+            dof = locked_mesh(search.cell, Link(1.0, p.d, p.w, p.t), p.theta, n_layers=n,
+                              **over, **extra).counts["dof"]
+            print(f"   {reading:12s} sheets {label:34s} {dof:4d} DOF: eta* {np.rad2deg(e):6.2f} "
+                  f"deg, K* {k:9.4g} N/m ({time.perf_counter() - t0:.1f} s, load {_load()})",
+                  flush=True)
+            if fit and np.isfinite(k):
+                gaps.append(n - 1)
+                ks.append(k)
+        if len(gaps) > 1:
+            slope = np.polyfit(np.log(gaps), np.log(ks), 1)[0]
+            print(f"   {reading}: K* ~ (sheets - 1)^{slope:.2f} over {gaps[0] + 1}.."
+                  f"{gaps[-1] + 1} sheets", flush=True)
+
+
+def _load() -> str:
+    try:
+        return open("/proc/loadavg").read().split()[0]
+    except OSError:
+        return "n/a"
+
+
 def main() -> None:
     smoke = "--smoke" in sys.argv
     only = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else None
@@ -240,6 +287,8 @@ def main() -> None:
         else:
             stack_scaling((1, 2, 3, 4, 5, 6, 7), 10, 2)
             stack_scaling((1, 2, 3), 20, 1, modified=False)
+    if want("layers"):
+        layers((2, 3) if smoke else (2, 3, 4, 5, 6, 7), 10.0 if smoke else 1.0)
 
 
 if __name__ == "__main__":

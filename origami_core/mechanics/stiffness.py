@@ -39,8 +39,8 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from ..geometry import Link, MiuraCell, check_theta
-from ..stack import Stack
-from ..validation import check_range
+from ..stack import LinkSite, Sheet, Stack
+from ..validation import check_count, check_range
 from .linalg import factorize
 from .materials import MYLAR, PAPERBOARD, Material
 from .mesh import SUPPORTS, StackMesh, fixed_dofs, mesh_stack
@@ -53,7 +53,7 @@ __all__ = ["locked_stiffness", "LockedStiffness", "eta_sweep", "IsotropicPoint",
            "LOCKS", "DEFAULTS", "polar_stiffness", "isotropic_point", "locked_setup",
            "locked_response", "locked_mesh", "energy_shares", "ENERGY_GROUPS",
            "stiffness_study", "StiffnessStudy", "EtaStarSearch", "READINGS", "readings_table",
-           "reading_options"]
+           "reading_options", "layered_assembly"]
 
 Array = NDArray[np.float64]
 
@@ -170,16 +170,33 @@ def locked_mesh(cell: MiuraCell, link: Link, theta: float, *,
                 sheet: Material = PAPERBOARD, link_material: Material | None = None,
                 refine: int = 1, check_contact: bool = False,
                 sheet_bending_factor: float = 1.0, bar_area: str = "paper",
-                sheets: str = "elastic", link_panel_mesh: str = "embedded") -> StackMesh:
+                sheets: str = "elastic", link_panel_mesh: str = "embedded",
+                n_layers: int = 2) -> StackMesh:
     """The meshed basic assembly at fold angle ``theta`` [rad] for the locked studies
     (parameters as :func:`locked_stiffness`)."""
     th = float(check_theta(theta))
     mat = link_material or Material(MYLAR.E, MYLAR.nu, link.t)
-    stack = Stack.basic_assembly(cell, link, u=tuple(u), v=v)
+    stack = layered_assembly(cell, link, n_layers, u=tuple(u), v=v)
     return mesh_stack(stack, th, sheet=sheet, link=mat, refine=refine,
                       check_contact=check_contact, bar_area=bar_area, sheets=sheets,
                       link_panel_mesh=link_panel_mesh
                       ).with_sheet_bending_factor(sheet_bending_factor)
+
+
+def layered_assembly(cell: MiuraCell, link: Link, n_layers: int = 2,
+                     u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"]
+                     ) -> Stack:
+    """The basic assembly with ``n_layers`` sheets of 2 x 3 panels (2: the paper's, links
+    at panel-local ``v``), every gap holding its eight links on the same panels; with more
+    than two layers the links sit at v = 1/3 in even gaps and 2/3 in odd ones (as
+    ``Stack.uniform``), so that a middle panel carries the upper hinges of the links below
+    and the lower hinges of those above at distinct points (``v`` is then not used)."""
+    n = int(check_count("n_layers", n_layers, 2, 50))
+    if n == 2:
+        return Stack.basic_assembly(cell, link, u=tuple(u), v=v)
+    sites = [LinkSite(k, i, j, uu, 1 / 3 if k % 2 == 0 else 2 / 3)
+             for k in range(n - 1) for i in (0, 1) for j in (0, 2) for uu in u]
+    return Stack(cell, link, [Sheet.rect(2, 3) for _ in range(n)], sites)
 
 
 # The readings of Eqs. FBStiffness / BarArea compared in the readings table (docs/mechanics.md,
@@ -260,8 +277,8 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
                      sheet: Material = PAPERBOARD, link_material: Material | None = None,
                      refine: int = 1, check_contact: bool = False,
                      sheet_bending_factor: float = 1.0, bar_area: str = "paper",
-                     sheets: str = "elastic", link_panel_mesh: str = "embedded"
-                     ) -> LockedStiffness:
+                     sheets: str = "elastic", link_panel_mesh: str = "embedded",
+                     n_layers: int = 2) -> LockedStiffness:
     """Locked-state linear stiffness K_x, K_y, K_z [N/m] of the basic assembly.
 
     Parameters
@@ -280,6 +297,8 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
     bar_area, sheets, link_panel_mesh : readings of the bar areas ("paper", "merlin"), the
         sheets ("elastic", "rigid") and the link-carrying panels ("embedded", "rigid"), see
         :func:`~.mesh.mesh_stack`.
+    n_layers : sheets of the assembly (:func:`layered_assembly`; 2: the paper's); the load
+        acts on the top sheet, the supports and locks on the bottom one.
 
     >>> import numpy as np
     >>> cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
@@ -290,7 +309,7 @@ def locked_stiffness(cell: MiuraCell, link: Link, theta: float, *,
     mesh = locked_mesh(cell, link, theta, u=u, v=v, sheet=sheet, link_material=link_material,
                        refine=refine, check_contact=check_contact,
                        sheet_bending_factor=sheet_bending_factor, bar_area=bar_area,
-                       sheets=sheets, link_panel_mesh=link_panel_mesh)
+                       sheets=sheets, link_panel_mesh=link_panel_mesh, n_layers=n_layers)
     C = locked_compliance(mesh, supports, locks, lock_factor)
     return LockedStiffness(K_x=float(1 / C[0, 0]), K_y=float(1 / C[1, 1]),
                            K_z=float(1 / C[2, 2]), compliance=C, counts=mesh.counts)

@@ -171,3 +171,25 @@ def test_folding_paths_case_quick(quick_runs):
     assert rd["rigid_sheets"]["eta60_max_beta_dev_deg"] < 0.2
     assert rd["rigid_sheets"]["eta120_max_beta_dev_deg"] < 0.2
     assert 5.0 < rd["merlin"]["eta60_max_beta_dev_deg"] < rd["paper"]["eta60_max_beta_dev_deg"]
+
+
+def test_layered_assembly_meshes_and_softens_with_more_sheets():
+    """stiffness.layered_assembly: n sheets of 2 x 3 panels, eight links per gap (staggered
+    v from three sheets on: no coincident nodes); the locked K_x, K_y fall with every added
+    gap (links and sheets in series between the locked base and the loaded top)."""
+    from origami_core.mechanics.stiffness import layered_assembly, locked_mesh
+    from origami_core.validation import ParameterError
+
+    link = Link(np.deg2rad(56), 0.02)
+    with pytest.raises(ParameterError, match="n_layers"):
+        layered_assembly(CELL, link, 1)
+    K = []
+    for n in (2, 3, 4):
+        m = locked_mesh(CELL, link, np.deg2rad(45), n_layers=n)
+        assert m.counts["nodes"] == 12 * n + 32 * (n - 1)
+        X = m.model.X0
+        d = np.linalg.norm(X[:, None] - X[None], axis=2) + np.eye(X.shape[0])
+        assert d.min() > 1e-6 * CELL.a
+        K.append(list(locked_stiffness(CELL, link, np.deg2rad(45), n_layers=n))[:2])
+    K = np.array(K)
+    assert np.all(np.diff(K, axis=0) < 0)
