@@ -38,7 +38,7 @@ from skfem import BilinearForm, LinearForm
 from .mesh import REGION_AIR, REGION_PML, SceneMesh
 
 __all__ = ["stiffness", "mass", "rhs_rigid", "rigid_rhs_operator", "coefficients",
-           "jump_matrix", "pml_stretch"]
+           "jump_matrix", "pml_stretch", "assemble_stiffness_mass"]
 
 CArray = NDArray[np.complex128]
 
@@ -52,6 +52,37 @@ def stiffness(u, v, w):
 @BilinearForm(dtype=np.complex128)
 def mass(u, v, w):
     return w.m * u * v
+
+
+def assemble_stiffness_mass(basis, a11: CArray, a12: CArray, a22: CArray, m: CArray
+                            ) -> tuple[sparse.csr_matrix, sparse.csr_matrix]:
+    """:data:`stiffness` and :data:`mass` assembled together, one einsum per term.
+
+    Equal to ``stiffness.assemble(basis, a11=.., a12=.., a22=..)`` and
+    ``mass.assemble(basis, m=..)`` (coefficients (nel, nq) at the quadrature
+    points), but the local matrices of all basis-function pairs come from one
+    tensor product instead of scikit-fem's loop over the ``nb^2`` pairs (225 for
+    P4): the assembly that dominates a P3/P4 solve.
+    """
+    nb = basis.Nbfun
+    phi = np.array([np.asarray(basis.basis[i][0]) for i in range(nb)])  # (nb, ne, nq)
+    grad = np.array([np.asarray(basis.basis[i][0].grad) for i in range(nb)])  # (nb, 2, ne, nq)
+    dx = np.asarray(basis.dx)
+    gx, gy = grad[:, 0], grad[:, 1]
+    w11, w22, w12 = a11 * dx, a22 * dx, a12 * dx
+    ke = (np.einsum("ieq,jeq,eq->ije", gx, gx, w11, optimize=True)
+          + np.einsum("ieq,jeq,eq->ije", gy, gy, w22, optimize=True))
+    if np.any(a12 != 0):
+        cross = np.einsum("ieq,jeq,eq->ije", gx, gy, w12, optimize=True)
+        ke = ke + cross + cross.transpose(1, 0, 2)
+    me = np.einsum("ieq,jeq,eq->ije", phi, phi, m * dx, optimize=True)
+    dofs = basis.element_dofs  # (nb, ne)
+    rows = np.broadcast_to(dofs[:, None, :], ke.shape).ravel()
+    cols = np.broadcast_to(dofs[None, :, :], ke.shape).ravel()
+    n = basis.N
+    K = sparse.coo_matrix((ke.ravel(), (rows, cols)), shape=(n, n)).tocsr()
+    M = sparse.coo_matrix((me.ravel(), (rows, cols)), shape=(n, n)).tocsr()
+    return K, M
 
 
 @LinearForm(dtype=np.complex128)

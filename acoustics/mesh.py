@@ -2,9 +2,10 @@
 
 Stage two of the chain (scenes -> **mesh** -> forms -> solve -> metrics -> figures).
 :func:`build_mesh` returns a :class:`SceneMesh`: a scikit-fem triangle mesh
-(``MeshTri1``, or ``MeshTri2`` with its mid-side nodes moved onto curved
-obstacle boundaries: isoparametric P2), a region label per element, and the
-facet sets the forms need:
+(``MeshTri1``, or a curved mesh whose boundary nodes lie on the circles of
+the scene: ``MeshTri2`` for isoparametric P2, :class:`MeshTri3` /
+:class:`MeshTri4` for isoparametric P3 / P4), a region label per element, and
+the facet sets the forms need:
 
 * every thin plate is an embedded curve of the gmsh mesh whose nodes are then
   duplicated (a crack): the elements on one side get the copies, so the
@@ -15,6 +16,11 @@ facet sets the forms need:
 * ``rigid_facets``: boundary facets on obstacles and plate faces (where the
   background's normal velocity must be cancelled);
 * ``outer_facets``: the outer edge of the PML (or the absorbing boundary).
+
+Meshes for P3 and P4 have their triangles' vertex indices sorted: scikit-fem
+numbers the two (three) DOFs on an edge from its lower to its higher vertex
+index, so an unsorted triangle would not match its neighbour along the edge
+(a non-conforming space: the H1 error of an interpolant does not converge).
 """
 
 from __future__ import annotations
@@ -26,14 +32,75 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import sparse
 from scipy.sparse.csgraph import connected_components
+from skfem import ElementTriP3, ElementTriP4, MeshTri1
+from skfem.element.element_h1 import ElementH1
+from skfem.mesh.mesh_2d_2 import Mesh2D2
+from skfem.refdom import RefLine
 
 from .scenes import Circle, Polygon, Scene
 
-__all__ = ["MeshSizes", "SceneMesh", "build_mesh", "REGION_AIR", "REGION_PML"]
+__all__ = ["MeshSizes", "SceneMesh", "build_mesh", "REGION_AIR", "REGION_PML", "MeshTri3",
+           "MeshTri4", "GEOMETRY_ORDERS"]
 
 REGION_AIR = -1
 REGION_PML = -2
 IArray = NDArray[np.int64]
+#: Polynomial degrees of the element map (1: straight triangles).
+GEOMETRY_ORDERS = (1, 2, 3, 4)
+
+
+class ElementLineLagrange(ElementH1):
+    """Nodal Lagrange element of degree ``p`` on [0, 1]: the trace of a P``p`` triangle map
+    on an edge (nodes 0, 1, then 1/p, ..., (p-1)/p: scikit-fem's facet-DOF order on an edge
+    from its lower to its higher vertex)."""
+
+    nodal_dofs = 1
+    refdom = RefLine
+
+    def __init__(self, p: int):
+        self.p = p
+        self.interior_dofs = p - 1
+        self.maxdeg = p
+        self.dofnames = ["u"] * (p + 1)
+        self.nodes = np.r_[0.0, 1.0, np.arange(1, p) / p]
+        self.doflocs = self.nodes[:, None]
+
+    def lbasis(self, X, i):
+        x = X[0]
+        others = np.delete(self.nodes, i)
+        den = np.prod(self.nodes[i] - others)
+        factors = [x - o for o in others]
+        phi = np.prod(factors, axis=0) / den
+        dphi = sum(np.prod([f for j, f in enumerate(factors) if j != m], axis=0)
+                   for m in range(len(factors))) / den
+        return phi, np.array([dphi])
+
+
+@dataclass(repr=False)
+class MeshTri3(Mesh2D2, MeshTri1):
+    """Cubic triangle mesh (isoparametric P3 geometry); ``doflocs`` in scikit-fem's
+    ElementTriP3 DOF order (vertices, two nodes per facet, one per triangle)."""
+
+    elem: type = ElementTriP3
+    affine: bool = False
+    sort_t: bool = False
+
+    @property
+    def bndelem(self):
+        return ElementLineLagrange(3)
+
+
+@dataclass(repr=False)
+class MeshTri4(Mesh2D2, MeshTri1):
+    """Quartic triangle mesh (isoparametric P4 geometry), ElementTriP4 DOF order."""
+
+    elem: type = ElementTriP4
+    affine: bool = False
+    sort_t: bool = False
+
+    @property
+    def bndelem(self):
+        return ElementLineLagrange(4)
 
 
 @dataclass(frozen=True)
@@ -51,7 +118,7 @@ class SceneMesh:
     """A meshed scene (see the module docstring)."""
 
     scene: Scene
-    mesh: object  # skfem.MeshTri1 | skfem.MeshTri2
+    mesh: object  # skfem.MeshTri1 | skfem.MeshTri2 | MeshTri3 | MeshTri4
     region: IArray
     outer: tuple[float, float, float, float]
     pml_thickness: float
@@ -59,6 +126,7 @@ class SceneMesh:
     rigid_facets: IArray = field(default_factory=lambda: np.zeros(0, np.int64))
     outer_facets: IArray = field(default_factory=lambda: np.zeros(0, np.int64))
     curved: bool = False
+    geometry_order: int = 1
     wall_time: float = 0.0
 
     @property
@@ -76,10 +144,16 @@ class SceneMesh:
         return MeshTri1(self.mesh.doflocs[:, :nv], self.mesh.t, sort_t=False)
 
 
-def _gmsh_triangles(scene: Scene, sizes: MeshSizes, pml: float
+def _gmsh_triangles(scene: Scene, sizes: MeshSizes, pml: float, pml_lines: bool = False
                     ) -> tuple[NDArray[np.float64], IArray, list[IArray]]:
     """Mesh the scene with gmsh (OpenCASCADE kernel); returns points (2, n),
-    triangles (3, m) and, per plate, its mesh edges (E, 2) as vertex indices."""
+    triangles (3, m) and, per plate, its mesh edges (E, 2) as vertex indices.
+
+    ``pml_lines``: also mesh the box's edges continued through the PML frame, so that
+    no triangle straddles the corner layers' inner edges, where the stretch of the
+    other axis starts (its second derivative jumps there: with the lines the
+    coefficients are smooth on every triangle, which P3/P4 need for their order).
+    """
     import gmsh
 
     x0, x1, y0, y1 = scene.box
@@ -118,6 +192,14 @@ def _gmsh_triangles(scene: Scene, sizes: MeshSizes, pml: float
             pts = [occ.addPoint(float(a), float(b), 0.0) for a, b in v]
             plate_lines.append([occ.addLine(pts[i], pts[i + 1]) for i in range(len(pts) - 1)])
         pieces += [(1, c) for lines in plate_lines for c in lines]
+        if pml_lines and pml > 0:
+            segs = [((X0, y1), (x0, y1)), ((x1, y1), (X1, y1)),
+                    ((x0, y1), (x0, Y1)), ((x1, y1), (x1, Y1))]
+            if not scene.ground:
+                segs += [((X0, y0), (x0, y0)), ((x1, y0), (X1, y0)),
+                         ((x0, Y0), (x0, y0)), ((x1, Y0), (x1, y0))]
+            pieces += [(1, occ.addLine(occ.addPoint(a[0], a[1], 0.0),
+                                       occ.addPoint(b[0], b[1], 0.0))) for a, b in segs]
         _, out_map = occ.fragment(dom, pieces)
         occ.synchronize()
         # children of each input: out_map[len(dom) + i] belongs to pieces[i]
@@ -284,35 +366,110 @@ def _facet_index(mesh, edges: IArray) -> IArray:
     return idx
 
 
+def _snap_to_circles(loc: NDArray[np.float64], nodes: IArray, circles: list[Circle]
+                     ) -> NDArray[np.float64]:
+    """Move the boundary ``nodes`` near a circle radially onto it (a copy of ``loc``)."""
+    loc = loc.copy()
+    for c in circles:
+        d = loc[:, nodes] - np.asarray(c.centre)[:, None]
+        r = np.linalg.norm(d, axis=0)
+        on = np.abs(r - c.radius) < 0.05 * c.radius  # near the circle: a chord's inner node
+        loc[:, nodes[on]] = np.asarray(c.centre)[:, None] + d[:, on] * (c.radius / r[on])
+    return loc
+
+
+def _curved_mesh(mesh, circles: list[Circle], geometry_order: int):
+    """The isoparametric mesh of degree ``geometry_order`` (2..4) on ``mesh``'s triangles.
+
+    Degree 2: the P2 mid-side nodes of boundary facets moved radially onto the circles.
+    Degree 3, 4: every node of a triangle with an edge ``a b`` on a circle is moved by
+    ``l_a l_b sum_j c_j ((l_b - l_a) / 2)^j`` (``l``: barycentric coordinates;
+    ``t (1 - t) sum_j c_j (t - 1/2)^j``: the degree-p interpolant of the arc point at
+    the angle ``theta_a + t (theta_b - theta_a)`` minus the chord point
+    ``a + t (b - a)``): a polynomial of degree p, the edge's curve on the edge and zero
+    on the two other edges.  Each term of degree m has an ``O(h^m)`` coefficient, so
+    the map's derivatives of order m are ``O(h^m)``: the condition for the full order
+    of isoparametric elements (Lenoir, SIAM J. Numer. Anal. 23, 1986).  (Extending
+    the same edge curve by a higher-degree blend, or moving the edge nodes only, puts
+    ``O(h^2)`` into the third and fourth derivatives and costs P4 an order: measured.)
+    The degree-2 term equals the P2 mid-side displacement.
+    """
+    from skfem import Basis, MeshTri2
+
+    if geometry_order == 2:
+        m2 = MeshTri2.from_mesh(mesh)
+        bf = m2.boundary_facets()
+        loc = _snap_to_circles(m2.doflocs, m2.dofs.get_facet_dofs(bf).flatten(), circles)
+        return MeshTri2(np.ascontiguousarray(loc), np.ascontiguousarray(m2.t), sort_t=False)
+    cls, elem = (MeshTri3, ElementTriP3) if geometry_order == 3 else (MeshTri4, ElementTriP4)
+    b = Basis(mesh, elem(), intorder=1)  # straight mesh: the nodes on straight triangles
+    loc = np.asarray(b.doflocs).copy()
+    ref = elem.doflocs  # (nb, 2) reference nodes
+    lam = np.stack([1.0 - ref[:, 0] - ref[:, 1], ref[:, 0], ref[:, 1]], axis=1)  # (nb, 3)
+    bf = mesh.boundary_facets()
+    for c in circles:
+        centre = np.asarray(c.centre, float)[:, None]
+        ends = mesh.facets[:, bf]  # (2, nbf)
+        r = np.linalg.norm(mesh.p[:, ends] - centre[:, :, None], axis=0)
+        f = bf[np.all(np.abs(r - c.radius) < 1e-6 * c.radius, axis=0)]
+        if f.size == 0:
+            continue
+        el = mesh.f2t[0, f]
+        tv = mesh.t[:, el]  # (3, nf)
+        ia = np.argmax(tv == mesh.facets[0, f], axis=0)
+        ib = np.argmax(tv == mesh.facets[1, f], axis=0)
+        la, lb = lam[:, ia].T, lam[:, ib].T  # (nf, nb)
+        A, B = mesh.p[:, mesh.facets[0, f]], mesh.p[:, mesh.facets[1, f]]  # (2, nf)
+        # arc minus chord at the edge nodes t_j = j / p (arc at uniform angle), divided
+        # by t (1 - t): the nodal values of the polynomial q of degree p - 2
+        tj = np.arange(1, geometry_order) / geometry_order
+        ta = np.arctan2(A[1] - centre[1], A[0] - centre[0])
+        dt = np.angle(np.exp(1j * (np.arctan2(B[1] - centre[1], B[0] - centre[0]) - ta)))
+        th = ta[:, None] + tj[None] * dt[:, None]  # (nf, p - 1)
+        chord = A[:, :, None] + tj * (B - A)[:, :, None]
+        qj = (centre[:, :, None] + c.radius * np.stack([np.cos(th), np.sin(th)]) - chord
+              ) / (tj * (1.0 - tj))
+        # q as a polynomial in tau = t - 1/2, extended by tau -> (l_b - l_a) / 2: the
+        # term tau^j becomes a polynomial of degree j + 2, and its coefficient is
+        # O(h^(j+2)) (a Taylor coefficient about the edge's midpoint), so the map's
+        # derivatives of order m are O(h^m); the displacement vanishes on the other edges
+        V = np.vander(tj - 0.5, tj.size, increasing=True)  # (p - 1, p - 1)
+        coef = np.einsum("ij,dfj->dfi", np.linalg.inv(V), qj)  # (2, nf, p - 1)
+        tau = 0.5 * (lb - la)  # (nf, nb)
+        powers = tau[None] ** np.arange(tj.size)[:, None, None]  # (p - 1, nf, nb)
+        disp = (la * lb)[None] * np.einsum("dfj,jfn->dfn", coef, powers)
+        dofs = b.element_dofs[:, el].T  # (nf, nb)
+        for i in range(2):
+            np.add.at(loc[i], dofs.ravel(), disp[i].ravel())
+    return cls(np.ascontiguousarray(loc), np.ascontiguousarray(mesh.t), sort_t=False)
+
+
 def build_mesh(scene: Scene, sizes: MeshSizes, pml_thickness: float, *, curved: bool = True,
-               order: int = 2) -> SceneMesh:
+               order: int = 2, geometry_order: int | None = None) -> SceneMesh:
     """Mesh ``scene`` with a PML (or ABC) frame of ``pml_thickness`` [m] around its box.
 
-    ``curved`` with ``order = 2`` gives an isoparametric ``MeshTri2`` whose
-    mid-side nodes lie on the circles of the scene.
+    ``curved``: where the scene has circles, an isoparametric mesh of degree
+    ``geometry_order`` (default: ``order``; 1 for P1) whose boundary nodes lie
+    on them (``MeshTri2``, :class:`MeshTri3`, :class:`MeshTri4`).  ``order``
+    (the element degree) >= 3 sorts the triangles' vertex indices (module
+    docstring).
     """
-    from skfem import MeshTri1, MeshTri2
-
     t0 = time.perf_counter()
-    p, t, plate_edges = _gmsh_triangles(scene, sizes, pml_thickness)
+    g = (order if order >= 2 else 1) if geometry_order is None else int(geometry_order)
+    if g not in GEOMETRY_ORDERS:
+        raise ValueError(f"geometry_order = {geometry_order} is not one of {GEOMETRY_ORDERS}")
+    p, t, plate_edges = _gmsh_triangles(scene, sizes, pml_thickness, pml_lines=order >= 3)
     p, t, pairs = split_cracks(p, t, plate_edges) if plate_edges else (p, t, [])
+    if order >= 3:
+        t = np.sort(t, axis=0)
     mesh = MeshTri1(np.ascontiguousarray(p), np.ascontiguousarray(t), sort_t=False)
     x0, x1, y0, y1 = scene.box
     pml = pml_thickness
     outer = (x0 - pml, x1 + pml, y0 if scene.ground else y0 - pml, y1 + pml)
     circles = [ob for ob in scene.obstacles if isinstance(ob, Circle)]
-    is_curved = bool(curved and order == 2 and circles)
+    is_curved = bool(curved and g >= 2 and circles)
     if is_curved:
-        m2 = MeshTri2.from_mesh(mesh)
-        loc = m2.doflocs.copy()
-        bf = m2.boundary_facets()
-        dofs = m2.dofs.get_facet_dofs(bf).flatten()  # mid-side nodes of boundary facets
-        for c in circles:
-            d = loc[:, dofs] - np.asarray(c.centre)[:, None]
-            r = np.linalg.norm(d, axis=0)
-            on = np.abs(r - c.radius) < 0.05 * c.radius  # near the circle: a chord midpoint
-            loc[:, dofs[on]] = np.asarray(c.centre)[:, None] + d[:, on] * (c.radius / r[on])
-        mesh = MeshTri2(np.ascontiguousarray(loc), np.ascontiguousarray(m2.t), sort_t=False)
+        mesh = _curved_mesh(mesh, circles, g)
     centroid = mesh.p[:, mesh.t].mean(axis=1)
     inside = ((centroid[0] > x0) & (centroid[0] < x1) & (centroid[1] > y0) & (centroid[1] < y1))
     region = np.where(inside, REGION_AIR, REGION_PML).astype(np.int64)
@@ -332,4 +489,5 @@ def build_mesh(scene: Scene, sizes: MeshSizes, pml_thickness: float, *, curved: 
     rigid = bfac[~on_outer & ~on_ground]
     return SceneMesh(scene=scene, mesh=mesh, region=region, outer=outer, pml_thickness=pml,
                      plate_pairs=plate_pairs, rigid_facets=rigid, outer_facets=bfac[on_outer],
-                     curved=is_curved, wall_time=time.perf_counter() - t0)
+                     curved=is_curved, geometry_order=g if is_curved else 1,
+                     wall_time=time.perf_counter() - t0)

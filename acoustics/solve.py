@@ -37,16 +37,18 @@ from origami_core.validation import check_range
 from . import forms
 from .constants import C0, TIME_CONVENTION, wavelength, wavenumber
 from .fields import sample_fields
-from .mesh import MeshSizes, SceneMesh, build_mesh
+from .mesh import GEOMETRY_ORDERS, MeshSizes, SceneMesh, build_mesh
 from .plates import JumpCoefficient
 from .sampling import probe_matrix
 from .scenes import Scene
 
 __all__ = ["SolverOptions", "HelmholtzSystem", "Solution", "solve_frequency", "mesh_for",
            "estimate_mesh", "limit_meshes", "MeshTooLargeError", "MAX_DOF",
-           "CoarseMeshWarning"]
+           "CoarseMeshWarning", "ORDERS", "options_for_accuracy", "min_ppw"]
 
 CArray = NDArray[np.complex128]
+#: Element degrees of :class:`SolverOptions` (P1..P4).
+ORDERS = (1, 2, 3, 4)
 
 
 class CoarseMeshWarning(UserWarning):
@@ -59,8 +61,16 @@ class SolverOptions:
 
     ppw : mesh points (vertices) per wavelength in air, ``lambda / h``.
     h : element size in air [m]; overrides ``ppw``.
-    order : 1 (P1) or 2 (P2).
-    curved : isoparametric P2 on curved obstacle boundaries.
+    order : element degree 1..4 (P1..P4, scikit-fem ``ElementTriP1`` .. ``ElementTriP4``),
+        or ``"auto"``: the order and ``ppw`` that reach ``rtol`` fastest by the
+        measured error model (:func:`options_for_accuracy`, docs/acoustics_order.md).
+    rtol : requested relative L2 error of the scattered field; with an integer
+        ``order`` it picks ``ppw`` for that order, with ``"auto"`` also the order
+        (then ``ppw`` must be left at its default).  ``None``: use ``ppw``.
+    curved : isoparametric geometry on curved obstacle boundaries (degree
+        ``geometry_order``).
+    geometry_order : degree of the element map on curved boundaries, 1..4 (default:
+        ``order``, i.e. isoparametric; 2 with P3/P4 is the subparametric comparison).
     boundary : ``"pml"`` or ``"abc"`` (first-order absorbing, ``du/dn = i k u``).
     pml_wavelengths : PML thickness in wavelengths (at the reference frequency).
     pml_reflection : design reflection ``R`` of the layer at normal incidence,
@@ -80,8 +90,10 @@ class SolverOptions:
 
     ppw: float = 10.0
     h: float | None = None
-    order: int = 2
+    order: int | str = 2
+    rtol: float | None = None
     curved: bool = True
+    geometry_order: int | None = None
     boundary: str = "pml"
     pml_wavelengths: float = 0.5
     pml_reflection: float = 1e-6
@@ -95,8 +107,23 @@ class SolverOptions:
 
     def __post_init__(self) -> None:
         check_range("ppw", self.ppw, 0.0, lo_open=True)
-        if self.order not in (1, 2):
-            raise ValueError(f"order = {self.order} is not one of 1, 2")
+        if self.order not in ORDERS and self.order != "auto":
+            raise ValueError(f"order = {self.order!r} is not one of {ORDERS} or 'auto'")
+        if self.geometry_order is not None and self.geometry_order not in GEOMETRY_ORDERS:
+            raise ValueError(f"geometry_order = {self.geometry_order!r} is not one of "
+                             f"{GEOMETRY_ORDERS}")
+        if self.order == "auto" and self.rtol is None:
+            raise ValueError("order = 'auto' needs rtol (the requested relative error)")
+        if self.rtol is not None:
+            check_range("rtol", self.rtol, MIN_RTOL, 0.5)
+            choice = options_for_accuracy(self.rtol, None if self.order == "auto"
+                                          else self.order)
+            # (the chosen ppw itself is accepted: dataclasses.replace re-runs this)
+            if self.ppw not in (SolverOptions.ppw, choice["ppw"]) or self.h is not None:
+                raise ValueError(f"rtol = {self.rtol!r} chooses ppw: do not also pass ppw "
+                                 f"= {self.ppw!r} or h = {self.h!r}")
+            object.__setattr__(self, "order", choice["order"])
+            object.__setattr__(self, "ppw", choice["ppw"])
         if self.boundary not in ("pml", "abc"):
             raise ValueError(f"boundary = {self.boundary!r} is not one of 'pml', 'abc'")
         check_range("pml_wavelengths", self.pml_wavelengths, 0.0, lo_open=True)
@@ -110,6 +137,63 @@ class SolverOptions:
                              "'MMD_AT_PLUS_A', 'MMD_ATA', 'COLAMD', 'NATURAL'")
 
 
+def element(order: int):
+    """The scikit-fem Lagrange triangle of degree ``order`` (1..4)."""
+    from skfem import ElementTriP1, ElementTriP2, ElementTriP3, ElementTriP4
+
+    if order not in ORDERS:
+        raise ValueError(f"order = {order!r} is not one of {ORDERS}")
+    return (ElementTriP1, ElementTriP2, ElementTriP3, ElementTriP4)[order - 1]()
+
+
+def min_ppw(order: int) -> float:
+    """Fewest mesh points per wavelength before :class:`CoarseMeshWarning`: 6 for P1/P2
+    (as before), otherwise 12 nodes per wavelength (``12 / order``: 4 for P3, 3 for P4)."""
+    return 6.0 if order <= 2 else 12.0 / order
+
+
+#: Error model of the rigid cylinder (k a = 2.75, box 2.5 m = 4.4 wavelengths at 300 Hz,
+#: PML lambda/2 with R = 1e-6, isoparametric geometry): relative L2 error of the scattered
+#: field ``err <= C ppw^-rate`` per element degree, ``C`` the largest ``err ppw^rate`` of the
+#: measured table (docs/acoustics_order.md: P1 ppw 20-28, P2 10-20, P3 5-16, P4 4-10; P4 with
+#: the rate 4.5 it shows there), and the wall time per DOF of one solve (mesh to solution,
+#: P1 dominated by gmsh) that ranks the degrees.
+ERROR_MODEL: dict[int, dict[str, float]] = {
+    1: dict(C=6.5, rate=2.0, s_per_dof=1.9e-4),
+    2: dict(C=1.35, rate=3.0, s_per_dof=4.5e-5),
+    3: dict(C=0.70, rate=4.0, s_per_dof=4.5e-5),
+    4: dict(C=0.21, rate=4.5, s_per_dof=4.5e-5),
+}
+#: Smallest error the model is asked for: the PML's own reflection (R = 1e-6) leaves about
+#: 1.4e-6 whatever the mesh (measured: R = 1e-3 gives 1.4e-3).
+MIN_RTOL = 1e-5
+
+
+def options_for_accuracy(rel_error: float, order: int | None = None) -> dict:
+    """``{"order", "ppw"}`` expected to reach the relative L2 error ``rel_error`` fastest.
+
+    From :data:`ERROR_MODEL` (measured on the rigid cylinder at k a = 2.75): for each
+    degree the smallest ppw with ``C_p ppw^-rate_p <= rel_error`` (not below the
+    degree's :func:`min_ppw`), then the degree with the fewest predicted seconds
+    (DOF ~ p^2 ppw^2); ``order`` fixes the degree.  The model is for a scene of a
+    few wavelengths: the pollution error grows with the size in wavelengths, so a
+    far larger scene should be checked by refinement.
+    """
+    check_range("rel_error", rel_error, MIN_RTOL, 0.5)
+    orders = ORDERS if order is None else (order,)
+    if order is not None and order not in ORDERS:
+        raise ValueError(f"order = {order!r} is not one of {ORDERS}")
+    best = None
+    for p in orders:
+        mdl = ERROR_MODEL[p]
+        ppw = max(min_ppw(p), (mdl["C"] / rel_error) ** (1.0 / mdl["rate"]))
+        ppw = math.ceil(ppw * 4.0) / 4.0  # quarter steps: reproducible meshes
+        cost = mdl["s_per_dof"] * (p * ppw) ** 2
+        if best is None or cost < best[0]:
+            best = (cost, dict(order=p, ppw=float(ppw)))
+    return best[1]
+
+
 def _check_frequency(frequency: float) -> None:
     check_range("frequency", frequency, 0.0, np.inf, lo_open=True, hi_open=True, unit="Hz")
 
@@ -117,7 +201,9 @@ def _check_frequency(frequency: float) -> None:
 #: Largest mesh built unless allowed (``--yes``): DOF and the LU's memory [bytes].
 MAX_DOF = 2_000_000
 MAX_MEMORY_BYTES = 4e9
-_BYTES_PER_DOF = 2500.0  # matrix + SuperLU factors: 1,900-2,200 B measured at 20-45k DOF (P2)
+#: matrix + SuperLU factors per DOF [bytes] by element degree; P2: 1,900-2,200 B measured
+#: at 20-45k DOF; P3 / P4: see docs/acoustics_order.md (rows couple more DOFs)
+_BYTES_PER_DOF = {1: 2500.0, 2: 2500.0, 3: 3000.0, 4: 3500.0}
 _LIMIT_MESHES: contextvars.ContextVar[bool] = contextvars.ContextVar("limit_meshes",
                                                                       default=True)
 
@@ -134,14 +220,17 @@ def estimate_mesh(scene: Scene, h: float, pml: float, order: int = 2) -> tuple[f
     :data:`MAX_DOF` or :data:`MAX_MEMORY_BYTES` while the guard is on (the default).
 
     The count is the padded box's area over the area of an equilateral triangle of
-    side ``h`` (half as many vertices; P2 adds about three edge nodes per vertex), so
-    it is known before gmsh is called.
+    side ``h`` (half as many vertices).  A triangulation has about three edges and two
+    triangles per vertex, so P``p`` has ``1 + 3 (p - 1) + (p - 1)(p - 2) = p^2`` DOF
+    per vertex (P2: 4, P3: 9, P4: 16); it is known before gmsh is called.
     """
+    if order not in ORDERS:
+        raise ValueError(f"order = {order!r} is not one of {ORDERS}")
     x0, x1, y0, y1 = scene.box
     area = (x1 - x0 + 2 * pml) * (y1 - y0 + 2 * pml)
     vertices = area / (np.sqrt(3.0) / 4.0 * h * h) / 2.0
-    dof = float(vertices * (4.0 if order == 2 else 1.0))
-    memory = dof * _BYTES_PER_DOF
+    dof = float(vertices * order * order)
+    memory = dof * _BYTES_PER_DOF[order]
     if _LIMIT_MESHES.get() and (not np.isfinite(dof) or dof > MAX_DOF
                                 or memory > MAX_MEMORY_BYTES):
         raise MeshTooLargeError(
@@ -167,18 +256,19 @@ def mesh_for(scene: Scene, frequency: float, opts: SolverOptions) -> SceneMesh:
     lam = wavelength(frequency)
     h = opts.h if opts.h is not None else lam / opts.ppw
     ppw_air = lam / h
-    if ppw_air < 6.0:
+    need = min_ppw(opts.order)
+    if ppw_air < need:
         warnings.warn(f"mesh too coarse for {frequency:g} Hz: {ppw_air:.2f} points per "
-                      f"wavelength in air (h = {h:.4g} m, order {opts.order}); need >= 6",
-                      CoarseMeshWarning, stacklevel=3)
+                      f"wavelength in air (h = {h:.4g} m, order {opts.order}); need >= "
+                      f"{need:g}", CoarseMeshWarning, stacklevel=3)
     h_media = tuple(h / max(m.slowness, 1.0) for m in scene.media)
     h_plate = opts.h_plate if opts.h_plate is not None else h / 4
     if scene.plates:
         # along the plates the field varies on the scale of the plate spacing
         ppw_plate = lam / h_plate
-        if ppw_plate < 6.0:
+        if ppw_plate < need:
             warnings.warn(f"h_plate = {h_plate:.4g} m gives {ppw_plate:.2f} points per "
-                          "wavelength along the plates; need >= 6", CoarseMeshWarning,
+                          f"wavelength along the plates; need >= {need:g}", CoarseMeshWarning,
                           stacklevel=3)
     pml = opts.pml_wavelengths * lam
     if opts.boundary == "pml" and opts.pml_wavelengths < 0.25:
@@ -188,7 +278,7 @@ def mesh_for(scene: Scene, frequency: float, opts: SolverOptions) -> SceneMesh:
                       h_obstacle=opts.h_obstacle if opts.h_obstacle is not None else h)
     estimate_mesh(scene, h, pml if opts.boundary == "pml" else 0.0, opts.order)
     return build_mesh(scene, sizes, pml if opts.boundary == "pml" else 0.0,
-                      curved=opts.curved, order=opts.order)
+                      curved=opts.curved, order=opts.order, geometry_order=opts.geometry_order)
 
 
 @dataclass
@@ -213,11 +303,11 @@ class HelmholtzSystem:
     """
 
     def __init__(self, sm: SceneMesh, opts: SolverOptions, k_ref: float):
-        from skfem import Basis, ElementTriP1, ElementTriP2, FacetBasis
+        from skfem import Basis, FacetBasis
 
         t0 = time.perf_counter()
         self.sm, self.opts, self.k_ref = sm, opts, k_ref
-        self.elem = ElementTriP2() if opts.order == 2 else ElementTriP1()
+        self.elem = element(opts.order)
         io = opts.intorder or (2 * opts.order + 1)
         self.intorder = io
         mesh = sm.mesh
@@ -227,8 +317,7 @@ class HelmholtzSystem:
                       if L > 0 else 0.0)
         xq = np.asarray(self.basis.global_coordinates())
         c = forms.coefficients(sm, xq, self.beta0)
-        self.K = forms.stiffness.assemble(self.basis, **c).tocsr()
-        self.M = forms.mass.assemble(self.basis, m=c["m"]).tocsr()
+        self.K, self.M = forms.assemble_stiffness_mass(self.basis, **c)
         n = self.basis.N
         self.J = sparse.csr_matrix((n, n), dtype=complex)
         # plates with a panel resonance: unit jump matrices, one per distinct coefficient g(k)
@@ -277,8 +366,7 @@ class HelmholtzSystem:
             xm = np.asarray(mb.global_coordinates())
             cm = forms.coefficients(sm, xm, self.beta0, elements=med)
             cm = dict(a11=cm["a11"] - 1.0, a12=cm["a12"], a22=cm["a22"] - 1.0, m=cm["m"] - 1.0)
-            self.K_media = forms.stiffness.assemble(mb, **cm).tocsr()
-            self.M_media = forms.mass.assemble(mb, m=cm["m"]).tocsr()
+            self.K_media, self.M_media = forms.assemble_stiffness_mass(mb, **cm)
             self.media_dofs = np.unique(mb.element_dofs)
             # only the media columns act on the background: (ndof, n_media) blocks
             self._K_media_cols = self.K_media.tocsc()[:, self.media_dofs].tocsr()
@@ -429,6 +517,7 @@ def solution_attrs(sol: Solution, frequency: float) -> dict:
         solver=f"scikit-fem P{s.opts.order} Helmholtz, scattered field, SuperLU "
         f"(permc_spec={s.opts.permc_spec}, SymmetricMode={s.opts.symmetric_mode})",
         boundary=s.opts.boundary, curved=int(s.sm.curved), order=s.opts.order,
+        geometry_order=int(s.sm.geometry_order),
         n_dof=s.ndof, n_elements=s.sm.n_elements, frequency_hz=float(frequency),
         wavenumber=float(sol.k), c0=C0, time_convention=TIME_CONVENTION,
         pml_thickness_m=float(s.sm.pml_thickness), pml_beta0=float(s.beta0),

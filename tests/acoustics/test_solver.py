@@ -90,7 +90,7 @@ def test_bad_input():
     with pytest.raises(ValueError, match="radius"):
         sc.rigid_cylinder(-1.0)
     with pytest.raises(ValueError, match="order"):
-        SolverOptions(order=3)
+        SolverOptions(order=5)
     with pytest.warns(CoarseMeshWarning, match=r"5\.00 points per wavelength"):
         solve_frequency(sc.rigid_cylinder(A), F, ppw=5.0)
     with pytest.warns(UserWarning, match="pml_wavelengths"):
