@@ -20,9 +20,16 @@ _Q_BAND = (r"We set the frequency to $f_0=$ 300 Hz in this example, but the cloa
            r"within a $f_0/3=$ 100 Hz bandwidth.")
 _Q_DEPLOY = (r"The acoustic cloak only has cloaking effects when the origami structure is fully "
              r"deployed.")
-_HOLES = ('default_model = "impedance" (acoustic_cloak): the 8 mm circular holes as a '
-          "transfer impedance on each plate; in the paper's 2-D model the holes would be "
-          "slits")
+_SLITS = ('opening = "slit", arrangement = "chevron" (acoustics.cloak.READING_2D, the 2-D '
+          "reading acoustic_cloak derives): the paper's 2-D COMSOL cut read literally, its "
+          "8 mm holes at d = 5 cm as 8 mm slits at 5 cm in 3 mm plates, the triangle matched "
+          "to the slits' anisotropy, nine chevron plates on 80 links, the slits resolved in "
+          "the mesh (docs/acoustics_readings.md)")
+_NEAR_PERFECT = ("'near perfect' / 'near identical' read as a residual scattering at most a "
+                 "tenth of the bare object's (s_cloak / s_object <= 0.1) everywhere over "
+                 "250..350 Hz x 35..55 deg (f0 +- 50 Hz, the paper's bandwidth statement): the "
+                 "worst case, since the paper's cloak 'works well' over that band; a reading of "
+                 "words, not a printed precision")
 _WORKS = "works_ratio = 0.6 ({case}): the cloak 'works' where s_cloak / s_object <= 0.6"
 _OOS = ("scored out of sample: over 250..350 Hz x 35..55 deg (f0 +- 50 Hz, the optimiser saw "
         "280..320 x 40..50 and 300 Hz / 45 deg) and against the fixed paper-geometry object")
@@ -37,23 +44,63 @@ CLAIMS: list[Claim | Reported] = [
                  "derived nine-plate stack is {packing_ratio:.1f}, bounded by 1/cos(85 deg) = "
                  "11.5 for any gamma; the supplement's parameters are not available",
           figure="geometry.png", paper_figure="Fig. Application(a)"),
-    Claim(id="acoustics.cloak_near_perfect",
-          text="covered by the cloak, the object gives a near perfect ground reflection",
+    Claim(id="acoustics.cloak_near_perfect_reading2d",
+          text="covered by the cloak, the object gives a near perfect ground reflection: the "
+               "paper's 2-D model read literally (8 mm slits, the slit-matched triangle), "
+               "scored over the band",
           where=_SEC + ", Fig. Application(b)", case="acoustic_cloak",
-          key="ratio_cloak_object", kind="reading", paper_value="near perfect reflection",
+          key="band_worst_ratio_reading2d", kind="reading",
+          paper_value="near perfect reflection",
           printed="a near perfect reflection appears again", quote=_Q_PERFECT, expected=0.0,
-          abs_tol=0.1,
-          tol_basis="'near perfect' / 'near identical' read as a residual scattering at most "
-                    "a tenth of the bare object's (s_cloak / s_object <= 0.1)",
-          reading=_HOLES,
-          others=(("2-D slits of 8 mm", "ratio_impedance_slit"),
-                  ("homogenised plates", "ratio_homogenised"), ("rigid plates", "ratio_rigid"),
-                  ("ideal transformation medium", "ratio_ideal")),
-          reason="rigid plates can only raise the bulk modulus ({kappa_plates:.2f} kappa0) while "
-                 "the map asks for {required_kappa_ratio:.2f} kappa0: the plate medium is "
-                 "{impedance_ratio:.1f} times mismatched in impedance; the transfer-impedance "
-                 "cloak gives {ratio_cloak_object:.2f}, the ideal medium {ratio_ideal:.1e}",
-          figure="fields.png", paper_figure="Fig. Application(b)"),
+          abs_tol=0.1, tol_basis=_NEAR_PERFECT, reading=_SLITS,
+          others=(("band mean", "band_mean_ratio_reading2d"),
+                  ("300 Hz / 45 deg (one point)", "ratio_reading2d"),
+                  ("zero-thickness impedance twin of the slits, 300 Hz",
+                   "ratio_reading2d_twin"),
+                  ("3 mm plates with the slits as a transfer impedance: band worst",
+                   "band_worst_ratio_reading2d_impedance"),
+                  ("specular sector, 300 Hz", "specular_ratio_reading2d"),
+                  ("back-scatter sector, 300 Hz", "backscatter_ratio_reading2d")),
+          reason="the slits' lower anisotropy (A = {reading2d_design/plate_anisotropy:.2f}) "
+                 "lowers the rigid-plate floor but the slit-matched triangle (c = "
+                 "{reading2d_design/c:.3f}, object H1 = {reading2d_design/H1:.3f} m) is still "
+                 "{reading2d_design/rho_ratio:.2f} times too dense and "
+                 "{reading2d_design/impedance_ratio:.2f} times mismatched in impedance "
+                 "(docs/acoustics_readings.md); over {band_frequencies_hz/0:.0f}.."
+                 "{band_frequencies_hz/-1:.0f} Hz x {band_incidences_deg/0:.0f}.."
+                 "{band_incidences_deg/-1:.0f} deg s_cloak / s_object is "
+                 "{band_mean_ratio_reading2d:.2f} on average, {band_worst_ratio_reading2d:.2f} "
+                 "at worst ({band_model_reading2d} model); at 300 Hz / 45 deg "
+                 "{ratio_reading2d:.2f}, the echo towards the source changes by "
+                 "{echo_reduction_dB_reading2d:+.1f} dB",
+          figure="sectors.png", paper_figure="Fig. Application(b)"),
+    Claim(id="acoustics.cloak_near_perfect_physical",
+          text="the same for the physical cloak the paper describes: 8 mm circular holes at 5 "
+               "cm in rigid plates (as a transfer impedance), scored over the band",
+          where=_SEC + ", Fig. Application(b)", case="acoustic_cloak",
+          key="band_worst_ratio", kind="paper", paper_value="near perfect reflection",
+          printed="a near perfect reflection appears again", quote=_Q_PERFECT, expected=0.0,
+          abs_tol=0.1, tol_basis=_NEAR_PERFECT,
+          others=(("band mean", "band_mean_ratio"),
+                  ("300 Hz / 45 deg (one point)", "ratio_cloak_object"),
+                  ("specular sector, 300 Hz", "specular_ratio"),
+                  ("back-scatter sector, 300 Hz", "backscatter_ratio"),
+                  ("homogenised plates, 300 Hz", "ratio_homogenised"),
+                  ("rigid plates, 300 Hz", "ratio_rigid"),
+                  ("ideal transformation medium, 300 Hz", "ratio_ideal")),
+          reason="cause: the impedance mismatch. Matched to the holes' anisotropy A = "
+                 "{plate_anisotropy:.2f}, the rigid-plate medium is sqrt(A) rho_par / rho0 = "
+                 "{rho_ratio:.2f} times too dense on both axes (det rho' = rho0^2 for every "
+                 "transformation medium) and its bulk modulus {kappa_plates:.2f} kappa0 faces "
+                 "the {required_kappa_ratio:.2f} kappa0 the map asks for: "
+                 "{impedance_ratio:.2f} times the map's impedance "
+                 "(docs/acoustics_readings.md). Over the band s_cloak / s_object is "
+                 "{band_mean_ratio:.2f} on average, {band_worst_ratio:.2f} at worst "
+                 "({ratio_cloak_object:.2f} at 300 Hz / 45 deg); a detector sees the specular "
+                 "lobe cut to {specular_ratio:.2f} but {backscatter_ratio:.2f} of the "
+                 "back-scatter, and the echo towards the source changes by "
+                 "{echo_reduction_dB:+.1f} dB; the ideal medium gives {ratio_ideal:.1e}",
+          figure="pattern.png", paper_figure="Fig. Application(b)"),
     Claim(id="acoustics.ideal_medium",
           text="the exact transformation medium of the linear map cancels the object's "
                "scattering (s_ideal ~ 0)", where="new", case="acoustic_cloak",

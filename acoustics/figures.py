@@ -6,7 +6,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 __all__ = ["fields_figure", "geometry_figure", "models_figure", "scan_figure",
-           "bandwidth_figure", "deployment_figure", "design_map_figure"]
+           "bandwidth_figure", "deployment_figure", "design_map_figure", "pattern_figure",
+           "sectors_figure", "readings_figure"]
+
+_SCENE_STYLE = {"ground": dict(color="0.3", ls=":"), "object": dict(color="C3", ls="-"),
+                "cloak": dict(color="C0", ls="-")}
 
 
 def _outline(ax, design, lines=None):
@@ -235,4 +239,112 @@ def design_map_figure(ds, summary):
               bbox_to_anchor=(1.01, 1.0))
     fig.suptitle("Cloak design study: s_cloak / s_object of the realisable cloak "
                  "(beyond the paper; its cloak: Fig. Application(a, b))", fontsize=10)
+    return fig
+
+
+def pattern_figure(ds, summary):
+    """What a detector on a large circle sees (polar, 0..180 deg from +x): |p_scene -
+    p_incident| on the pattern circle for the ground, the object and the physical cloak,
+    and the far-field pattern |F| of p_scene - p_ground (the ground's is zero), with the
+    specular and back-scatter sectors and the echo direction."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), subplot_kw=dict(projection="polar"))
+    at = ds.far_field.attrs
+    spec, echo = at["specular_direction_deg"], at["echo_direction_deg"]
+    for ax, var, angle, title in (
+            (axes[0], "p_reflected_circle", "circle_angle",
+             f"|p_scene - p_incident| on r = {at['pattern_radius_m']:.2f} m [Pa]"),
+            (axes[1], "far_field", "pattern_angle",
+             "far-field pattern |F| of p_scene - p_ground [Pa]")):
+        th = np.deg2rad(ds[angle].values)
+        for sc in ds.pattern_scene.values:
+            v = np.abs(ds[var].sel(pattern_scene=sc).values)
+            if var == "far_field" and sc == "ground":
+                continue  # zero: the background is the exact flat-ground solution
+            ax.plot(th, v, lw=1.4, label=str(sc), **_SCENE_STYLE.get(str(sc), {}))
+        top = ax.get_ylim()[1]
+        sides = ((0, 90, "C2", "specular sector"), (90, 180, "C1", "back-scatter sector"))
+        if echo < 90:  # a beam from the upper right: the sides swap
+            sides = ((90, 180, "C2", "specular sector"), (0, 90, "C1", "back-scatter sector"))
+        for lo, hi, c, lab in sides:
+            ax.fill_between(np.deg2rad(np.linspace(lo, hi, 91)), 0, top, color=c, alpha=0.07,
+                            label=lab)  # the sectors' split is the ground normal (90 deg)
+        for a, lab, c in ((spec, "specular", "C2"), (echo, "echo (to the source)", "C1")):
+            ax.plot(np.deg2rad([a, a]), [0, top], color=c, lw=1, ls="--", label=lab)
+        ax.set_ylim(0, top)
+        ax.set_thetamin(0)
+        ax.set_thetamax(180)
+        ax.set_title(title, fontsize=9)
+    axes[0].legend(*[h[:3] for h in axes[0].get_legend_handles_labels()], loc="upper left",
+                   bbox_to_anchor=(-0.12, 1.0), fontsize=8)
+    axes[1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    axes[1].text(0.5, -0.08, "ground: F = 0", transform=axes[1].transAxes, ha="center",
+                 fontsize=8)
+    fig.suptitle(f"scattering pattern at {summary['frequency_hz']:g} Hz, "
+                 f"{summary['incidence_deg']:g} deg beam: echo reduction "
+                 f"{summary['echo_reduction_dB']:+.1f} dB (object vs physical cloak)")
+    fig.tight_layout()
+    return fig
+
+
+def sectors_figure(ds, summary):
+    """s per sector of the object and the physical cloak, and s_cloak / s_object per
+    sector, over the whole region and over the band for every reported cloak."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    secs = list(ds.sector.values)
+    xs = np.arange(len(secs))
+    for j, sc in enumerate(("object", "cloak")):
+        v = ds.s_sector.sel(pattern_scene=sc).values
+        axes[0].bar(xs + (j - 0.5) * 0.38, v, 0.38, label=sc,
+                    color=_SCENE_STYLE[sc]["color"])
+    axes[0].set_xticks(xs, [str(q) for q in secs])
+    axes[0].set_ylabel("s of the sector")
+    axes[0].set_title("s per sector (reference: the whole region's reflection)", fontsize=9)
+    axes[0].legend()
+    labels = ["specular", "back-scatter", "whole region"]
+    vals = [summary["specular_ratio"], summary["backscatter_ratio"],
+            summary["ratio_cloak_object"]]
+    colors = ["C2", "C1", "C0"]
+    for cl in ds.band_cloak.values:
+        r = ds.band_ratio.sel(band_cloak=cl).values
+        labels += [f"{cl}: band mean", f"{cl}: band worst"]
+        vals += [float(r.mean()), float(r.max())]
+        colors += ["C4", "C5"]
+    axes[1].bar(range(len(vals)), vals, color=colors)
+    for i, v in enumerate(vals):
+        axes[1].text(i, v, f"{v:.2f}", ha="center", va="bottom", fontsize=8)
+    axes[1].set_xticks(range(len(vals)), labels, rotation=25, ha="right", fontsize=8)
+    axes[1].axhline(1.0, color="0.5", lw=0.8)
+    axes[1].set_ylabel("s_cloak / s_object")
+    f, a = ds.band_frequency.values, ds.band_incidence.values
+    axes[1].set_title(f"ratios (band {f.min():g}..{f.max():g} Hz x {a.min():g}..{a.max():g} "
+                      f"deg, {f.size} x {a.size})", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def readings_figure(summary):
+    """The 2-D slit reading against the plate thickness (the paper prints none) and both
+    cloaks against plate material x motion (300 Hz, transfer-impedance plates)."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    t = np.array(summary["reading2d_thickness_m"]) * 1e3
+    axes[0].plot(t, summary["reading2d_ratio_vs_thickness"], "o-", label="2-D reading: t-thick "
+                 "slit plates as a transfer impedance")
+    axes[0].axvline(summary["reading2d_design"]["t"] * 1e3, color="0.5", ls=":",
+                    label="case t (assumed)")
+    axes[0].set_ylim(0, 1.15 * max(summary["reading2d_ratio_vs_thickness"]))
+    axes[0].set_xlabel("plate thickness t [mm]")
+    axes[0].set_ylabel("s_cloak / s_object (300 Hz)")
+    axes[0].set_title("2-D reading vs plate thickness (own triangle each)", fontsize=9)
+    axes[0].legend(fontsize=8)
+    rows = summary.get("plate_variants", {})
+    names = ["rigid"] + list(rows)
+    for j, (cl, rigid) in enumerate((("physical", summary["ratio_cloak_object"]),
+                                     ("reading2d", summary["ratio_reading2d_impedance"]))):
+        vals = [rigid] + [rows[n].get(cl, np.nan) for n in rows]
+        axes[1].bar(np.arange(len(names)) + (j - 0.5) * 0.38, vals, 0.38, label=cl)
+    axes[1].set_xticks(range(len(names)), names, rotation=25, ha="right", fontsize=8)
+    axes[1].set_ylabel("s_cloak / s_object (300 Hz)")
+    axes[1].set_title("plate material / motion (acoustics.plates)", fontsize=9)
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
     return fig

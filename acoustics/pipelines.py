@@ -22,7 +22,10 @@ from origami_core.stack import Stack
 
 from . import figures
 from .cloak import (
+    ACRYLIC_THICKNESSES,
+    ARRANGEMENTS,
     PLATE_MODELS,
+    READING_2D,
     cloak_scene,
     derive_design,
     object_scene,
@@ -30,8 +33,10 @@ from .cloak import (
 )
 from .constants import C0, TIME_CONVENTION, wavenumber
 from .design import equivalent_slit_width, slit_inertance
-from .evaluate import solve_band, solve_point
+from .evaluate import Detector, band_summary, detector_scores, solve_band, solve_point
+from .metrics import SECTORS, pattern_radius
 from .params import CloakParams
+from .plates import PLATE_MATERIALS, PLATE_MOTIONS
 from .solve import limit_meshes
 from .sweep import METHODS as SWEEP_METHODS
 
@@ -93,14 +98,76 @@ class AcousticCloakParams(CloakParams):
     grid_step: float = param(0.05, "spacing of the field grids in the figure", unit="m", lo=0,
                              hi=100.0,
                              lo_open=True)
+    band_f_min: float = param(250.0, "band scores: lowest frequency (f0 - 50 Hz)", unit="Hz",
+                              lo=0, hi=1e6, lo_open=True)
+    band_f_max: float = param(350.0, "band scores: highest frequency (f0 + 50 Hz)", unit="Hz",
+                              lo=0, hi=1e6, lo_open=True)
+    band_n_frequencies: int = param(5, "band scores: frequencies (quick: 2, the ends)", lo=1,
+                                    hi=1000)
+    band_incidence_min: float = param(_D(35.0), "band scores: smallest incidence", angle=True,
+                                      lo=-80, hi=80)
+    band_incidence_max: float = param(_D(55.0), "band scores: largest incidence", angle=True,
+                                      lo=-80, hi=80)
+    band_n_incidence: int = param(5, "band scores: incidences (quick: 2, the ends)", lo=1,
+                                  hi=1000)
+    pattern_fraction: float = param(0.5, "pattern circle: this fraction of the way from the "
+                                    "cloak's circumscribed radius to the nearest box edge",
+                                    lo=0, hi=1, lo_open=True, hi_open=True)
+    pattern_samples: int = param(256, "samples of u on the pattern half circle", lo=16,
+                                 hi=100_000)
+    reading2d_thicknesses: tuple[float, ...] = param(
+        ACRYLIC_THICKNESSES, "2-D reading: plate thicknesses of the ratio-vs-thickness line "
+        "(the paper prints none: 1.5 mm, its one printed acrylic thickness, to 6 mm; quick: "
+        "the ends)", unit="m", lo=0, hi=0.05, lo_open=True)
+    variant_materials: tuple[str, ...] = param(tuple(PLATE_MATERIALS), "plate materials of "
+                                               "the material x motion table (quick: the "
+                                               "first)", choices=None)
+    variant_motions: tuple[str, ...] = param(("limp", "flexural"), "plate motions of the "
+                                             "material x motion table (quick: the first)",
+                                             choices=None)
+    compare_arrangements: tuple[str, ...] = param(("chevron",), "other plate arrangements "
+                                                  "solved beside the case's (band scores "
+                                                  "too)", choices=None)
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.band_f_max < self.band_f_min:
+            raise ValueError(f"band_f_max = {self.band_f_max:g} Hz must not be below band_f_min "
+                             f"= {self.band_f_min:g} Hz")
+        if self.band_incidence_max < self.band_incidence_min:
+            raise ValueError("band_incidence_max_deg must not be below band_incidence_min_deg")
         bad = [m for m in self.models if m not in PLATE_MODELS]
         if bad:
             raise ValueError(f"models: {bad} not among {', '.join(PLATE_MODELS)}")
+        for name, vals, allowed in (("variant_materials", self.variant_materials,
+                                     tuple(PLATE_MATERIALS)),
+                                    ("variant_motions", self.variant_motions, PLATE_MOTIONS),
+                                    ("compare_arrangements", self.compare_arrangements,
+                                     ARRANGEMENTS)):
+            bad = [v for v in vals if v not in allowed]
+            if bad:
+                raise ValueError(f"{name}: {bad} not among {', '.join(allowed)}")
+        if self.opening != "hole":
+            raise ValueError(f"opening = {self.opening!r}: acoustic_cloak's own cloak is the "
+                             "physical one (opening = 'hole'); it derives the 2-D slit reading "
+                             "itself")
         if self.default_model not in self.models:
             raise ValueError(f"default_model = {self.default_model!r} must be one of models")
+
+    def band(self, quick: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Band frequencies [Hz] and incidences [rad] of the band scores (quick: the ends)."""
+        nf, na = ((min(self.band_n_frequencies, 2), min(self.band_n_incidence, 2)) if quick
+                  else (self.band_n_frequencies, self.band_n_incidence))
+        return (np.linspace(self.band_f_min, self.band_f_max, nf),
+                np.linspace(self.band_incidence_min, self.band_incidence_max, na))
+
+    def detector(self, design) -> Detector:
+        """Pattern circle and sectors for ``design``: the circle encloses both cloak halves
+        (circumscribed radius max(w, H2) about the origin) inside the physical box."""
+        r_s = float(max(design.cmap.w, design.cmap.H2))
+        box = self.layout().box(design)
+        return Detector(pattern_radius(box, r_s, self.pattern_fraction), r_s, self.incidence,
+                        n_circle=self.pattern_samples)
 
 
 class Cloak(Pipeline):
@@ -125,14 +192,19 @@ class Cloak(Pipeline):
         summary.update(_design_summary(design))
         summary.update(_geometry_summary(design, lines))
         step = p.grid_step * (2 if ctx.quick else 1)
-        obj = solve_point(object_scene(design, lay), f, opts, p.obs_step, grid_step=step)
+        det = p.detector(design)
+        obj = solve_point(object_scene(design, lay), f, opts, p.obs_step, grid_step=step,
+                          detector=det)
         summary.update(s_object=obj["s"], n_dof_object=obj["n_dof"], wall_object_s=obj["wall"],
                        residual_object=obj["residual"])
         grids = {"object": obj["grid"]}
+        solved = {"object": obj}
         for m in models:
             o = opts if m != "literal_slit" else p.options(ctx.quick, h_plate=p.literal_h_plate)
             want = step if m in (p.default_model, "ideal") else None
-            r = solve_point(cloak_scene(design, lay, m), f, o, p.obs_step, grid_step=want)
+            r = solve_point(cloak_scene(design, lay, m), f, o, p.obs_step, grid_step=want,
+                            detector=det)
+            solved[m] = r
             summary.update({f"s_cloak_{m}": r["s"], f"n_dof_{m}": r["n_dof"],
                             f"wall_{m}_s": r["wall"], f"residual_{m}": r["residual"],
                             f"lu_memory_{m}_bytes": r["memory"]})
@@ -140,6 +212,8 @@ class Cloak(Pipeline):
                 grids["cloak"] = r["grid"]
             if m == "ideal":
                 grids["ideal"] = r["grid"]
+        scores = detector_scores(solved, det)
+        summary.update(self._detector_summary(scores, det, models, p.default_model))
         if "literal_slit" in models:  # its impedance twin: the same slit as an inertance
             spec = design.spec
             ell0 = slit_inertance(0.0, spec.hole_diameter, spec.hole_pitch)
@@ -158,19 +232,225 @@ class Cloak(Pipeline):
         if "impedance" in models and "impedance_slit" in models:
             summary["slit_vs_hole_s_ratio"] = (summary["s_cloak_impedance_slit"]
                                                / summary["s_cloak_impedance"])
+        t_band = time.perf_counter()
+        freqs, angles = p.band(ctx.quick)
+        s_obj_band = solve_band(object_scene(design, lay), freqs, angles, opts, p.obs_step,
+                                p.waist)[0]
+        bands = {"physical": solve_band(cloak_scene(design, lay, p.default_model), freqs,
+                                        angles, opts, p.obs_step, p.waist)[0] / s_obj_band}
+        b = band_summary(bands["physical"])
+        summary.update(band_mean_ratio=b["mean"], band_worst_ratio=b["worst"],
+                       band_best_ratio=b["best"], band_frequencies_hz=freqs.tolist(),
+                       band_incidences_deg=np.rad2deg(angles).round(6).tolist(),
+                       wall_band_physical_s=time.perf_counter() - t_band)
+        t_more = time.perf_counter()
+        more, more_bands, s_obj2d = self._reading2d(p, ctx, lay, freqs, angles)
+        summary.update(more)
+        bands.update(more_bands)
+        summary["wall_reading2d_s"] = time.perf_counter() - t_more
+        for arr in p.compare_arrangements:
+            if arr == p.arrangement:
+                continue
+            d_arr = derive_design(p.spec(arrangement=arr))
+            scene = cloak_scene(d_arr, lay, p.default_model)
+            r = solve_point(scene, f, opts, p.obs_step)["s"]
+            summary.update({f"ratio_{arr}": r / obj["s"],
+                            f"n_plates_{arr}": len(plate_polylines(d_arr)[0]),
+                            f"n_links_{arr}": len(d_arr.stack.sites)})
+            if not ctx.quick:  # the quick run keeps to the cloaks of the issue's keys
+                bands[arr] = solve_band(scene, freqs, angles, opts, p.obs_step,
+                                        p.waist)[0] / s_obj_band
+                b = band_summary(bands[arr])
+                summary.update({f"band_mean_ratio_{arr}": b["mean"],
+                                f"band_worst_ratio_{arr}": b["worst"]})
+        t_var = time.perf_counter()
+        summary["plate_variants"] = self._plate_variants(p, ctx, lay, obj["s"], s_obj2d)
+        summary["wall_plate_variants_s"] = time.perf_counter() - t_var
+        summary["wall_readings_s"] = time.perf_counter() - t_more
         scan = self._scan(p, ctx, lay, opts)
         if scan is not None:
             summary.update(scan_best_ratio=float(np.nanmin(scan["ratio_all"])),
                            scan_best=scan["best"])
         ds = self._dataset(grids, summary, models, p, design, lay)
+        ds = xr.merge([ds, self._detector_dataset(scores, det, design, lay, p, solved),
+                       self._band_dataset(bands, freqs, angles)], compat="override")
         figs = dict(fields=figures.fields_figure(ds, design, lines),
                     geometry=figures.geometry_figure(design, lines, holes, summary),
-                    models=figures.models_figure(summary, models))
+                    models=figures.models_figure(summary, models),
+                    pattern=figures.pattern_figure(ds, summary),
+                    sectors=figures.sectors_figure(ds, summary),
+                    readings=figures.readings_figure(summary))
         if scan is not None:
             figs["design_scan"] = figures.scan_figure(scan["ds"])
             ds = xr.merge([ds, scan["ds"]], compat="override")
         summary["pipeline_wall_s"] = time.perf_counter() - t0
         return PipelineResult(ds, summary, figs)
+
+    def _reading2d(self, p, ctx, lay, freqs, angles) -> tuple[dict, dict, float]:
+        """The paper-2D reading (``acoustics.cloak.READING_2D``, docs/acoustics_readings.md):
+        the slit-matched triangle with the openings as 8 mm slits on nine chevron plates,
+        resolved (``literal_slit``), as their zero-thickness impedance twin, and as the
+        design's 3 mm impedance plates;
+        its own object; the 300 Hz point, the detector scores, the band, and the ratio
+        against the plate thickness (impedance model, 300 Hz: the thickness is not printed,
+        so it is shown, never chosen).  Returns (summary keys, band ratios, s_object)."""
+        f, opts = p.frequency, p.options(ctx.quick)
+        lit = p.options(ctx.quick, h_plate=p.literal_h_plate)
+        d2 = derive_design(p.spec(**READING_2D))
+        det = p.detector(d2)
+        obj = solve_point(object_scene(d2, lay), f, opts, p.obs_step, detector=det)
+        spec = d2.spec
+        ell0 = slit_inertance(0.0, spec.hole_diameter, spec.hole_pitch)
+        scenes = dict(literal_slit=(cloak_scene(d2, lay, "literal_slit"), lit),
+                      twin=(cloak_scene(d2, lay, "impedance", plate_volume=False, ell=ell0),
+                            opts),
+                      impedance=(cloak_scene(d2, lay, "impedance"), opts))
+        res = {"object": obj}
+        res.update({name: solve_point(scene, f, o, p.obs_step, detector=det)
+                    for name, (scene, o) in scenes.items()})
+        sc = detector_scores(res, det)
+        out = dict(ratio_reading2d=res["literal_slit"]["s"] / obj["s"],
+                   ratio_reading2d_twin=res["twin"]["s"] / obj["s"],
+                   ratio_reading2d_impedance=res["impedance"]["s"] / obj["s"],
+                   s_object_reading2d=obj["s"], s_cloak_reading2d=res["literal_slit"]["s"],
+                   s_cloak_reading2d_twin=res["twin"]["s"],
+                   s_cloak_reading2d_impedance=res["impedance"]["s"],
+                   reading2d_twin_ell_m=ell0,
+                   n_dof_reading2d=res["literal_slit"]["n_dof"],
+                   specular_ratio_reading2d=sc["literal_slit"]["specular_ratio"],
+                   backscatter_ratio_reading2d=sc["literal_slit"]["backscatter_ratio"],
+                   echo_reduction_dB_reading2d=sc["literal_slit"]["echo_reduction_dB"],
+                   reading2d_design=dict(
+                       c=d2.info["c"], w=d2.cmap.w, H1=d2.cmap.H1, H2=d2.cmap.H2,
+                       plate_anisotropy=d2.plates.anisotropy, ell_slit_m=d2.plates.ell,
+                       impedance_ratio=d2.info["impedance_ratio"],
+                       rho_ratio=d2.info["rho_ratio"], a=p.a, t=p.t,
+                       arrangement=d2.spec.arrangement, n_plates=len(plate_polylines(d2)[0]),
+                       n_links=len(d2.stack.sites)))
+        bo = solve_band(object_scene(d2, lay), freqs, angles, opts, p.obs_step, p.waist)[0]
+        # resolved slits over the band in the full run; quick: their zero-thickness impedance
+        # twin stands in (1.5 % apart on chevron plates, docs/acoustics_readings.md), and
+        # band_model_reading2d says which
+        band_model = "twin" if ctx.quick else "literal_slit"
+        bands = {name: solve_band(scenes[model][0], freqs, angles, scenes[model][1],
+                                  p.obs_step, p.waist)[0] / bo
+                 for name, model in (("reading2d", band_model),
+                                     ("reading2d_impedance", "impedance"))}
+        out["band_model_reading2d"] = band_model
+        for name in ("reading2d", "reading2d_impedance"):
+            b = band_summary(bands[name])
+            out.update({f"band_mean_ratio_{name}": b["mean"],
+                        f"band_worst_ratio_{name}": b["worst"]})
+        ts = list(p.reading2d_thicknesses)
+        ts = [ts[0], ts[-1]] if ctx.quick and len(ts) > 2 else ts
+        line = []
+        for t in ts:
+            dt = derive_design(p.spec(**READING_2D, t=t))
+            so = solve_point(object_scene(dt, lay), f, opts, p.obs_step)["s"]
+            sc_t = solve_point(cloak_scene(dt, lay, "impedance"), f, opts, p.obs_step)["s"]
+            line.append((t, sc_t / so, dt.cmap.H1, dt.info["c"], dt.info["impedance_ratio"]))
+        out.update(reading2d_thickness_m=[r[0] for r in line],
+                   reading2d_ratio_vs_thickness=[r[1] for r in line],
+                   reading2d_H1_vs_thickness_m=[r[2] for r in line],
+                   reading2d_c_vs_thickness=[r[3] for r in line],
+                   reading2d_impedance_ratio_vs_thickness=[r[4] for r in line])
+        return out, bands, obj["s"]
+
+    def _plate_variants(self, p, ctx, lay, s_object, s_obj2d) -> dict:
+        """s_cloak / s_object at 300 Hz of both cloaks (impedance model) for each plate
+        material x motion (acoustics.plates); the triangles do not change (designed for
+        rigid plates), so each cloak's object solve is reused (quick: the first material
+        and motion, the 2-D reading only)."""
+        f, opts = p.frequency, p.options(ctx.quick)
+        mats = list(p.variant_materials)[: 1 if ctx.quick else None]
+        mots = list(p.variant_motions)[: 1 if ctx.quick else None]
+        cloaks = (("physical", {}, s_object),
+                  ("reading2d", READING_2D, s_obj2d))
+        out = {}
+        for mat in mats:
+            for mot in mots:
+                row = {}
+                for name, kw, so in cloaks[1:] if ctx.quick else cloaks:
+                    d = derive_design(p.spec(plate_material=mat, plate_motion=mot, **kw))
+                    row[name] = solve_point(cloak_scene(d, lay, "impedance"), f, opts,
+                                            p.obs_step)["s"] / so
+                out[f"{mat}/{mot}"] = row
+        return out
+
+    @staticmethod
+    def _detector_summary(scores, det, models, default) -> dict:
+        """Summary keys of the detector scores: the physical (default-model) cloak's at the
+        top level, every model's in ``detector_models``."""
+        phys, ob = scores[default], scores["object"]
+        out = dict(specular_ratio=phys["specular_ratio"],
+                   backscatter_ratio=phys["backscatter_ratio"],
+                   echo_reduction_dB=phys["echo_reduction_dB"],
+                   backscatter_reduction_dB=phys["backscatter_reduction_dB"],
+                   s_object_specular=ob["s_specular"], s_object_backscatter=ob["s_backscatter"],
+                   s_cloak_specular=phys["s_specular"], s_cloak_backscatter=phys["s_backscatter"],
+                   echo_object=ob["echo"], echo_cloak=phys["echo"],
+                   specular_lobe_object=ob["specular_lobe"],
+                   specular_lobe_cloak=phys["specular_lobe"],
+                   pattern_radius_m=det.radius, pattern_scatter_radius_m=det.r_scatter,
+                   echo_direction_deg=float(np.rad2deg(det.echo_angle)),
+                   sector_points=ob["n_points"])
+        out["detector_models"] = {m: {k: scores[m][k] for k in ("specular_ratio",
+                                                                 "backscatter_ratio",
+                                                                 "echo_reduction_dB",
+                                                                 "backscatter_reduction_dB")}
+                                  for m in models}
+        return out
+
+    @staticmethod
+    def _detector_dataset(scores, det, design, lay, p, solved) -> xr.Dataset:
+        """Far-field patterns, the fields on the pattern circle and the sector s of the
+        ground (zero: the background is the exact flat-ground solution), the object and
+        the physical cloak."""
+        from .metrics import circle_points
+
+        k = wavenumber(p.frequency)
+        cx, cy, cphi = circle_points(det.radius, det.n_circle, ground=True)
+        scene0 = object_scene(design, lay)
+        refl = scene0.background(cx, cy, k) - scene0.incident(cx, cy, k)
+        names = {"ground": None, "object": "object", "cloak": p.default_model}
+        ff = [np.zeros(det.n_pattern, complex) if n is None else scores[n]["pattern"]
+              for n in names.values()]
+        circ = [refl if n is None else refl + solved[n]["detector"]["circle_u"]
+                for n in names.values()]
+        sec = [[0.0] * len(SECTORS) if n is None else [scores[n][f"s_{q}"] for q in SECTORS]
+               for n in names.values()]
+        ds = xr.Dataset(
+            dict(far_field=(("pattern_scene", "pattern_angle"), np.array(ff),
+                            dict(units="Pa", long_name="far-field pattern F of p_scene - "
+                                 "p_ground (|u| ~ |F| sqrt(2 / (pi k r)))")),
+                 p_reflected_circle=(("pattern_scene", "circle_angle"), np.array(circ),
+                                     dict(units="Pa", long_name="p_scene - p_incident on the "
+                                          "pattern circle")),
+                 s_sector=(("pattern_scene", "sector"), np.array(sec),
+                           dict(units="1", long_name="s of each sector (whole-region "
+                                "reference)"))),
+            coords=dict(pattern_scene=list(names), sector=list(SECTORS),
+                        pattern_angle=("pattern_angle", np.rad2deg(det.pattern_angles),
+                                       dict(units="deg", long_name="direction from +x")),
+                        circle_angle=("circle_angle", np.rad2deg(cphi),
+                                      dict(units="deg", long_name="direction from +x"))))
+        for v in ("far_field", "p_reflected_circle"):  # variable attrs survive the merge
+            ds[v].attrs.update(pattern_radius_m=det.radius,
+                               echo_direction_deg=float(np.rad2deg(det.echo_angle)),
+                               specular_direction_deg=float(np.rad2deg(det.specular_angle)))
+        return ds
+
+    @staticmethod
+    def _band_dataset(bands, freqs, angles) -> xr.Dataset:
+        """s_cloak / s_object of every reported cloak over the band."""
+        return xr.Dataset(
+            dict(band_ratio=(("band_cloak", "band_frequency", "band_incidence"),
+                             np.array(list(bands.values())),
+                             dict(units="1", long_name="s_cloak / s_object over the band"))),
+            coords=dict(band_cloak=list(bands),
+                        band_frequency=("band_frequency", freqs, dict(units="Hz")),
+                        band_incidence=("band_incidence", np.rad2deg(angles),
+                                        dict(units="deg", long_name="beam incidence"))))
 
     def _scan(self, p, ctx, lay, opts):
         holes = list(p.scan_hole_diameters)[: 2 if ctx.quick else None]

@@ -52,6 +52,40 @@ def test_acoustic_cloak_headlines(cloak):
     assert s["residual_impedance"] < 1e-10
 
 
+SCORE_KEYS = ("s_object", "s_cloak", "ratio_reading2d", "band_mean_ratio_reading2d",
+              "band_worst_ratio_reading2d", "band_mean_ratio", "band_worst_ratio",
+              "specular_ratio", "backscatter_ratio", "echo_reduction_dB")
+
+
+def test_acoustic_cloak_scores(cloak):
+    """The issue's summary keys, the detector scores' identities and both cloaks."""
+    out, s, ds = cloak
+    missing = [k for k in SCORE_KEYS if k not in s]
+    assert not missing
+    assert all(np.isfinite(s[k]) for k in SCORE_KEYS)
+    # the sectors partition the observation region: their s add up in squares
+    assert s["s_object_specular"] ** 2 + s["s_object_backscatter"] ** 2 == pytest.approx(
+        s["s_object"] ** 2, rel=1e-9)
+    assert s["specular_ratio"] == pytest.approx(s["s_cloak_specular"] / s["s_object_specular"])
+    assert s["echo_reduction_dB"] == pytest.approx(
+        20 * np.log10(s["echo_object"] / s["echo_cloak"]))
+    # the band holds the 300 Hz point's neighbourhood: worst >= mean >= best
+    assert s["band_worst_ratio"] >= s["band_mean_ratio"] >= s["band_best_ratio"] > 0
+    assert s["band_frequencies_hz"][0] == 250.0 and s["band_frequencies_hz"][-1] == 350.0
+    # the ideal medium is invisible to every detector score too
+    assert s["detector_models"]["ideal"]["specular_ratio"] < 0.01
+    assert s["detector_models"]["ideal"]["backscatter_ratio"] < 0.01
+    # the 2-D reading: the slit-matched triangle (A = 2.10 -> c = 0.750, issue 14)
+    assert s["reading2d_design"]["c"] == pytest.approx(0.750, abs=0.005)
+    assert len(s["reading2d_ratio_vs_thickness"]) == len(s["reading2d_thickness_m"]) >= 2
+    # the far-field pattern of the ground is zero (exact flat-ground background)
+    assert np.all(ds.far_field.sel(pattern_scene="ground").values == 0)
+    assert ds.band_ratio.dims == ("band_cloak", "band_frequency", "band_incidence")
+    for fig in ("pattern", "sectors"):
+        assert (out / "figures" / f"{fig}.png").is_file()
+    check_vocabulary(ds)
+
+
 def test_cloak_bandwidth(quick_runs, cloak):
     _, s, ds = _run("cloak_bandwidth", quick_runs)
     assert ds.ratio.dims == ("frequency", "incidence")
