@@ -300,7 +300,8 @@ def sectors_figure(ds, summary):
     axes[0].set_ylabel("s of the sector")
     axes[0].set_title("s per sector (reference: the whole region's reflection)", fontsize=9)
     axes[0].legend()
-    labels = ["specular", "back-scatter", "whole region"]
+    labels = ["physical 300 Hz: specular", "physical 300 Hz: back-scatter",
+              "physical 300 Hz: whole region"]
     vals = [summary["specular_ratio"], summary["backscatter_ratio"],
             summary["ratio_cloak_object"]]
     colors = ["C2", "C1", "C0"]
