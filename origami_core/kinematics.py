@@ -1,7 +1,8 @@
 """Rigid-folding kinematics of a spaced Miura stack (Tu & Filipov, Sec. 3.1 and 4.1).
 
 All functions broadcast over numpy arrays of ``theta`` (and of ``eta`` and ``d``
-where they take them explicitly), return radians, and never return NaN.
+where they take them explicitly, and of the sector angle of a :func:`cell_grid`),
+return radians, and never return NaN.
 
 Conventions, checked against an independent 3-D closure in the tests:
 
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .geometry import SNAP, Link, MiuraCell, check_theta, triangle_wave
+from .geometry import SNAP, Link, MiuraCell, MiuraGeometry, check_theta, triangle_wave
 from .validation import check_range
 
 __all__ = [
@@ -42,7 +43,9 @@ __all__ = [
     "locking_angle",
     "is_double_branch",
     "locking_angle_grid",
+    "flat_foldable_grid",
     "link_grid",
+    "cell_grid",
 ]
 
 Array = NDArray[np.float64]
@@ -55,7 +58,12 @@ def _cos_eta(eta: Array) -> Array:
 
 def compat_constants(cell: MiuraCell, eta: ArrayLike, theta: ArrayLike) -> tuple[Array, ...]:
     """The paper's c1..c6 (Eq. Constants) broadcast over ``eta`` and ``theta``."""
-    g = cell.geometry(theta)
+    return _constants(cell, eta, cell.geometry(theta))
+
+
+def _constants(cell: MiuraCell, eta: ArrayLike, g: MiuraGeometry) -> tuple[Array, ...]:
+    """c1..c6 from the cell's geometry ``g`` at the fold angles (computed once by callers
+    that also need H and L)."""
     eta = np.asarray(eta, dtype=float)
     # Eq. Constants
     c1 = g.L
@@ -76,8 +84,13 @@ def _norms(c: tuple[Array, ...]) -> tuple[Array, Array]:
 
 def _beta_general(cell: MiuraCell, eta: ArrayLike, theta: ArrayLike) -> Array:
     c = compat_constants(cell, eta, theta)
+    return _beta_of(c, _norms(c), theta)
+
+
+def _beta_of(c: tuple[Array, ...], norms: tuple[Array, Array], theta: ArrayLike) -> Array:
+    """beta [rad] on the rigid path from the constants ``c`` and their ``norms``."""
     c1, c2, c3, c4, c5, c6 = c
-    n1, n2 = _norms(c)
+    n1, n2 = norms
     # Eq. Final_Eq: (-c3 c4 / n1) cos(beta) = (c2 c5 / n2) sin(beta), both sides times n1 n2;
     # Eq. GeneralSolution with the atan2 branch in [0, pi]
     beta = np.arctan2(-c3 * c4 * n2, c2 * c5 * n1)
@@ -119,20 +132,36 @@ def top_offset(cell: MiuraCell, link: Link, theta: ArrayLike, beta: ArrayLike | 
     the rigid path :func:`sway_angle`; pass it to evaluate a sway state.
     """
     th = check_theta(theta)
-    if beta is None:
-        beta = _beta_general(cell, link.eta, th)
-    beta = np.asarray(beta, dtype=float)
-    check_range("beta", np.rad2deg(beta), 0.0, 180.0, unit="deg")
-    c = compat_constants(cell, link.eta, th)
+    c, (n1, n2), cb, sb = _offset_terms(cell, link, cell.geometry(th), beta)
     c1, c2, c3, c4, c5, c6 = c
-    n1, n2 = _norms(c)
-    cb, sb = np.cos(beta), np.sin(beta)
-    d = link.d
     # Eq. Delta_xyz
-    dx = d * (-c3 * c4 * cb / n1 - c2 * c5 * sb / n2)
+    dx = link.d * (-c3 * c4 * cb / n1 - c2 * c5 * sb / n2)
+    return np.stack(np.broadcast_arrays(dx, *_offset_yz(link, c, (n1, n2), cb, sb)), axis=-1)
+
+
+def _offset_terms(cell: MiuraCell, link: Link, g: MiuraGeometry, beta: ArrayLike | None):
+    """Constants, norms, cos(beta), sin(beta) of Eq. Delta_xyz at the geometry ``g`` (beta
+    on the rigid path if None, in [0, pi] by construction; a given beta is validated in
+    [0, 180] deg); evaluated once for the offset and the margin."""
+    c = _constants(cell, link.eta, g)
+    norms = _norms(c)
+    if beta is None:
+        beta = _beta_of(c, norms, g.theta)
+    else:
+        beta = np.asarray(beta, dtype=float)
+        check_range("beta", np.rad2deg(beta), 0.0, 180.0, unit="deg")
+    return c, norms, np.cos(beta), np.sin(beta)
+
+
+def _offset_yz(link: Link, c: tuple[Array, ...], norms: tuple[Array, Array], cb: Array,
+               sb: Array) -> tuple[Array, Array]:
+    """dy, dz [m] of Eq. Delta_xyz (the two the contact condition reads)."""
+    c1, c2, c3, c4, c5, c6 = c
+    n1, n2 = norms
+    d = link.d
     dy = d * ((c1 * c6 - c3 * c5) * cb / n1 + c2 * c4 * sb / n2)
     dz = d * (c2 * c6 * cb / n1 - c1 * c4 * sb / n2)
-    return np.stack(np.broadcast_arrays(dx, dy, dz), axis=-1)
+    return dy, dz
 
 
 def link_grid(eta: ArrayLike, d: ArrayLike = 1.0) -> Link:
@@ -152,6 +181,43 @@ def link_grid(eta: ArrayLike, d: ArrayLike = 1.0) -> Link:
     return lk
 
 
+def cell_grid(a: float, b: float, gamma: ArrayLike) -> MiuraCell:
+    """A :class:`MiuraCell` with sides ``a``, ``b`` [m] whose sector angle ``gamma`` [rad]
+    is an array, for maps over gamma.
+
+    The functions of this module broadcast its gamma with eta, d and theta (as they do the
+    arrays of :func:`link_grid`); the scalar constructor validates one cell, this one the
+    whole grid (gamma in (0, 90) deg).
+    """
+    gamma = np.asarray(gamma, dtype=float)
+    check_range("gamma", np.rad2deg(gamma), 0.0, 90.0, lo_open=True, hi_open=True, unit="deg")
+    cell = MiuraCell(a, b, np.pi / 4)  # validates a and b
+    object.__setattr__(cell, "gamma", gamma)
+    return cell
+
+
+def _by_rows(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, rows_fn) -> np.ndarray:
+    """``rows_fn(cell, eta, d)`` over the designs broadcast from (cell.gamma, eta, d), as one
+    axis of rows (gamma, eta, d of shape (R,)), :data:`ROWS_PER_PASS` rows at a time; its
+    results (shape (..., R)) are put back in the broadcast shape, ``(..., *shape)``."""
+    eta = link_grid(eta, d).eta
+    d = np.asarray(d, dtype=float)
+    gamma = np.asarray(cell.gamma, dtype=float)
+    shape = np.broadcast_shapes(gamma.shape, eta.shape, d.shape)
+    g_b, eta_b, d_b = (np.broadcast_to(v, shape).ravel() for v in (gamma, eta, d))
+    parts = [rows_fn(cell_grid(cell.a, cell.b, g_b[rows]), eta_b[rows], d_b[rows])
+             for rows in (slice(s, s + ROWS_PER_PASS)
+                          for s in range(0, max(g_b.size, 1), ROWS_PER_PASS))]
+    out = np.concatenate(parts, axis=-1)
+    return out.reshape(out.shape[:-1] + shape)
+
+
+ROWS_PER_PASS = 4096
+"""Designs evaluated together by :func:`locking_angle_grid` and :func:`contact_margin_min`
+(their (designs x fold angles) arrays stay ~12 MB; a design's result does not depend on
+which others share its pass)."""
+
+
 def contact_margin(cell: MiuraCell, link: Link, theta: ArrayLike,
                    beta: ArrayLike | None = None) -> Array:
     """Clearance [m] of the upper sheet above the lower one (Eq. Condition_Contact).
@@ -161,10 +227,10 @@ def contact_margin(cell: MiuraCell, link: Link, theta: ArrayLike,
     zero-thickness surfaces (the profile is the same at every x because dx = 0).
     """
     th = check_theta(theta)
-    off = top_offset(cell, link, th, beta)
     g = cell.geometry(th)
+    dy, dz = _offset_yz(link, *_offset_terms(cell, link, g, beta))
     # Eq. Condition_Contact: the lower profile is H tri(y / L); contact where dz <= it
-    return off[..., 2] - g.H * triangle_wave(off[..., 1] / g.L)
+    return dz - g.H * triangle_wave(dy / g.L)
 
 
 @dataclass(frozen=True)
@@ -295,7 +361,8 @@ def _local_minima(cell: MiuraCell, eta: Array, d: Array, th: Array, mg: Array,
                   keep: NDArray[np.bool_], iters: int) -> tuple[NDArray[np.int64], Array, Array]:
     """Refine the local minima of a sampled margin by golden-section search.
 
-    ``eta``, ``d``: the designs, shape (R,); ``th`` (n,) the samples, ``mg`` (R, n) the
+    ``eta``, ``d`` (and ``cell.gamma``, or a scalar gamma): the designs, shape (R,);
+    ``th`` (n,) the samples, ``mg`` (R, n) the
     margin there; ``keep`` (R, n - 2) which interior samples may be refined.  Each
     interior sample below its left and not above its right neighbour is refined on its
     two neighbouring intervals (only these points are evaluated: a sparse set, not the
@@ -305,7 +372,8 @@ def _local_minima(cell: MiuraCell, eta: Array, d: Array, th: Array, mg: Array,
     inner = keep & (mg[:, 1:-1] < mg[:, :-2]) & (mg[:, 1:-1] <= mg[:, 2:])
     rows, i = np.nonzero(inner)
     lk = link_grid(eta[rows], d[rows])
-    t, f = _golden_min(lambda x: contact_margin(cell, lk, x), th[i], th[i + 2], iters)
+    cl = cell_grid(cell.a, cell.b, np.broadcast_to(cell.gamma, eta.shape)[rows])
+    t, f = _golden_min(lambda x: contact_margin(cl, lk, x), th[i], th[i + 2], iters)
     return rows, t, f
 
 
@@ -324,19 +392,33 @@ def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: i
     contact closer than 1e-11 rad to the flat state counts as flat-foldable.
     eta = pi/2 touches with zero gap at every theta > 0 (margin = 0 up to rounding)
     and is flat-foldable by the paper's reading; it is mapped to pi/2 here (see
-    :func:`classify`).
+    :func:`classify`).  A :func:`cell_grid` broadcasts its gamma with eta and d (a
+    design space in one call; the same values as one call per gamma).
     """
-    eta = link_grid(eta, d).eta
-    d = np.asarray(d, dtype=float)
-    shape = np.broadcast_shapes(eta.shape, d.shape)
-    # the grid as one axis of designs (R,); samples on a trailing axis
-    eta_b, d_b = np.broadcast_to(eta, shape).ravel(), np.broadcast_to(d, shape).ravel()
     th = _theta_samples(n_theta)
+    return _by_rows(cell, eta, d, lambda c, e, dd: _locking_rows(c, e, dd, th, iters, True))
+
+
+def flat_foldable_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: int = 361,
+                       iters: int = 60) -> NDArray[np.bool_]:
+    """``locking_angle_grid(cell, eta, d, n_theta, iters) >= pi/2``, broadcast the same way
+    (a :func:`cell_grid` too), without the final bisection: a design locks iff a
+    penetration is found, and the bisection only moves its angle below that point."""
+    th = _theta_samples(n_theta)
+    return ~_by_rows(cell, eta, d, lambda c, e, dd: _locking_rows(c, e, dd, th, iters, False))
+
+
+def _locking_rows(cell: MiuraCell, eta_b: Array, d_b: Array, th: Array, iters: int,
+                  bisect: bool) -> Array:
+    """:func:`locking_angle_grid` for designs on one axis: ``cell.gamma``, ``eta_b`` [rad]
+    and ``d_b`` [m] of shape (R,); the samples ``th`` on a trailing axis.  Without
+    ``bisect``: whether each design locks (bool)."""
+    cell_r = cell_grid(cell.a, cell.b, cell.gamma[:, None])  # against the samples
     lk = link_grid(eta_b[:, None], d_b[:, None])
     scale = d_b * 1e-12
 
     # first sampled penetration
-    mg = contact_margin(cell, lk, th)
+    mg = contact_margin(cell_r, lk, th)
     hit = mg < -scale[..., None]
     any_hit = hit.any(axis=-1)
     k = np.argmax(hit, axis=-1)
@@ -346,9 +428,9 @@ def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: i
 
     # penetrating ridge crossings (exact V-shaped minima) before it
     m_first = np.zeros(eta_b.shape)
-    for m, t, ok in _ridge_blocks(cell, lk, bound, eta_b.size):
+    for m, t, ok in _ridge_blocks(cell_r, lk, bound, eta_b.size):
         t_eval = np.where(ok, t, bound[..., None])
-        pen = ok & (contact_margin(cell, lk, t_eval) < -scale[..., None])
+        pen = ok & (contact_margin(cell_r, lk, t_eval) < -scale[..., None])
         new = pen.any(axis=-1) & (m_first == 0)
         j = np.argmax(pen, axis=-1)
         m_first = np.where(new, m[j], m_first)
@@ -365,6 +447,9 @@ def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: i
     np.minimum.at(first, rows[pen], t_g[pen])
 
     found = first < bound
+    locks = (any_hit | found) & (np.abs(eta_b - np.pi / 2) >= SNAP)
+    if not bisect:
+        return locks
     below = np.searchsorted(th, first) - 1
     t_below = np.where(below >= 0, th[np.maximum(below, 0)], 0.0)
     at_ridge = found & (m_first > 0)
@@ -373,12 +458,11 @@ def locking_angle_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, n_theta: i
     hi = first[..., None]
     for _ in range(iters):
         mid = 0.5 * (lo + hi)
-        pen = contact_margin(cell, lk, mid) < -scale[..., None]
+        pen = contact_margin(cell_r, lk, mid) < -scale[..., None]
         hi = np.where(pen, mid, hi)
         lo = np.where(pen, lo, mid)
-    out = np.where(any_hit | found, hi[..., 0], np.pi / 2)
-    perpendicular = np.abs(eta_b - np.pi / 2) < SNAP
-    return np.where(perpendicular, np.pi / 2, out).reshape(shape)
+    # hi < pi/2 (it starts at the first penetration, below the last sample, and only falls)
+    return np.where(locks, hi[..., 0], np.pi / 2)
 
 
 def contact_margin_min(cell: MiuraCell, eta: ArrayLike, d: ArrayLike,
@@ -390,17 +474,24 @@ def contact_margin_min(cell: MiuraCell, eta: ArrayLike, d: ArrayLike,
     [m, rad].  The candidates are the samples of :func:`locking_angle_grid` with the
     ends, every ridge crossing below ``theta_max`` (the V-shaped minima, exact:
     :func:`ridge_crossings`) and every local minimum of the samples, refined by
-    golden-section search over its two neighbouring intervals (``iters`` steps).
+    golden-section search over its two neighbouring intervals (``iters`` steps).  A
+    :func:`cell_grid` broadcasts its gamma with eta and d.
     """
-    eta = link_grid(eta, d).eta
-    d = np.asarray(d, dtype=float)
-    shape = np.broadcast_shapes(eta.shape, d.shape)
-    eta_b, d_b = np.broadcast_to(eta, shape).ravel(), np.broadcast_to(d, shape).ravel()
-    lk = link_grid(eta_b[:, None], d_b[:, None])
     tmax = float(check_theta(theta_max, "theta_max"))
     th = np.unique(np.minimum(np.concatenate([[0.0], _theta_samples(n_theta), [np.pi / 2]]),
                               tmax))
-    mg = contact_margin(cell, lk, th)
+    out = _by_rows(cell, eta, d, lambda c, e, dd: np.stack(
+        _margin_min_rows(c, e, dd, th, tmax, iters)))
+    return out[0, ...], out[1, ...]
+
+
+def _margin_min_rows(cell: MiuraCell, eta_b: Array, d_b: Array, th: Array, tmax: float,
+                     iters: int) -> tuple[Array, Array]:
+    """:func:`contact_margin_min` for designs on one axis (``cell.gamma``, ``eta_b``,
+    ``d_b`` of shape (R,)) over the samples ``th`` in [0, tmax] [rad]."""
+    cell_r = cell_grid(cell.a, cell.b, cell.gamma[:, None])
+    lk = link_grid(eta_b[:, None], d_b[:, None])
+    mg = contact_margin(cell_r, lk, th)
     best = mg.min(axis=-1)
     where_ = th[np.argmin(mg, axis=-1)]
     if th.size >= 3:
@@ -412,15 +503,15 @@ def contact_margin_min(cell: MiuraCell, eta: ArrayLike, d: ArrayLike,
         f_r, t_r = f_g[order][first], t_g[order][first]
         better = f_r < best[r]
         best[r[better]], where_[r[better]] = f_r[better], t_r[better]
-    for _, t, ok in _ridge_blocks(cell, lk, np.full(eta_b.shape, np.nextafter(tmax, np.inf)),
+    for _, t, ok in _ridge_blocks(cell_r, lk, np.full(eta_b.shape, np.nextafter(tmax, np.inf)),
                                   eta_b.size):
-        f = np.where(ok, contact_margin(cell, lk, np.where(ok, t, 0.0)), np.inf)
+        f = np.where(ok, contact_margin(cell_r, lk, np.where(ok, t, 0.0)), np.inf)
         j = np.argmin(f, axis=-1)
         f_j = np.take_along_axis(f, j[..., None], -1)[..., 0]
         better = f_j < best
         best = np.where(better, f_j, best)
         where_ = np.where(better, np.take_along_axis(t, j[..., None], -1)[..., 0], where_)
-    return best.reshape(shape), where_.reshape(shape)
+    return best, where_
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,14 @@ import xarray as xr
 from .assembly import AssemblyParams
 from .cases import param
 from .geometry import MiuraCell
-from .kinematics import classify, link_grid, locking_angle_grid, sway_angle
+from .kinematics import (
+    cell_grid,
+    classify,
+    flat_foldable_grid,
+    link_grid,
+    locking_angle_grid,
+    sway_angle,
+)
 from .packing import packing_ratio_grid
 from .pipeline import Pipeline, PipelineResult, RunContext
 from .stack import Stack
@@ -42,12 +49,18 @@ class KinematicsParams(AssemblyParams):
     block_layers: int = param(2, "layers of the packing block", lo=2, hi=100)
 
 
-def design_fraction(a: float, b: float, gamma: np.ndarray, eta: np.ndarray, d: float
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    """Flat-foldable mask over (eta, gamma) [rad] and its area fraction for spacing d [m]."""
-    ff = np.stack([locking_angle_grid(MiuraCell(a, b, float(g)), eta, d) >= np.pi / 2
-                   for g in gamma], axis=-1)  # (eta, gamma); vectorised over eta inside
-    return ff, ff.mean()
+def design_fraction(a: float, b: float, gamma: np.ndarray, eta: np.ndarray,
+                    d: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Flat-foldable mask over (eta, gamma) [rad] and its area fraction for spacing d [m].
+
+    ``d`` may be a 1-D array: then one mask per spacing, shape (d, eta, gamma), and one
+    fraction each.  One classification call over the whole grid (``flat_foldable_grid``,
+    the same as ``locking_angle_grid >= pi/2``).
+    """
+    d = np.asarray(d, dtype=float)
+    cells = cell_grid(a, b, np.asarray(gamma, dtype=float)[None, :])
+    ff = flat_foldable_grid(cells, np.asarray(eta, dtype=float)[:, None], d[..., None, None])
+    return ff, ff.mean(axis=(-2, -1))
 
 
 def flat_foldable_lower_edge(cell: MiuraCell, d: float, tol: float = 1e-10,
@@ -60,11 +73,11 @@ def flat_foldable_lower_edge(cell: MiuraCell, d: float, tol: float = 1e-10,
     instead of 34 bisection steps).
     """
     lo, hi = 1e-9, np.pi / 2 - 1e-9  # lo self-locking, hi flat-foldable (eta -> 90 deg)
-    if locking_angle_grid(cell, lo, d) >= np.pi / 2:
+    if flat_foldable_grid(cell, lo, d):
         return 0.0
     while hi - lo > tol:
         eta = np.linspace(lo, hi, points)
-        flat = locking_angle_grid(cell, eta[1:-1], d) >= np.pi / 2
+        flat = flat_foldable_grid(cell, eta[1:-1], d)
         k = int(np.argmax(flat)) if flat.any() else points - 2  # first flat-foldable inner
         lo, hi = eta[k], eta[k + 1]
     return float(hi)
@@ -88,7 +101,7 @@ class Kinematics(Pipeline):
                  ) -> xr.Dataset:
         """Evaluate a [sweep] over a, b, gamma_deg, eta_deg, d at once.
 
-        Vectorised over eta and d; one pass per (a, b, gamma) cell.  Returns the
+        Vectorised over gamma, eta and d; one pass per (a, b).  Returns the
         locking angle, the classification and the packing ratio of the case's
         block on the full grid (dims in the order of the [sweep] table).
         """
@@ -104,15 +117,15 @@ class Kinematics(Pipeline):
         shape = tuple(len(v) for v in axes.values())
         lock = np.empty(shape)
         ratio = np.empty(shape)
+        gamma = np.deg2rad(axes["gamma_deg"])[:, None, None]
         eta = np.deg2rad(axes["eta_deg"])[:, None]
         d = axes["d"][None, :]
         for ia, a in enumerate(axes["a"]):
             for ib, b in enumerate(axes["b"]):
-                for ig, g in enumerate(axes["gamma_deg"]):
-                    cell = MiuraCell(float(a), float(b), float(np.deg2rad(g)))
-                    lock[ia, ib, ig] = locking_angle_grid(cell, eta, d)
-                    ratio[ia, ib, ig] = packing_ratio_grid(
-                        cell, eta, d, m=p.block_m, n=p.block_n, n_layers=p.block_layers)[0]
+                cells = cell_grid(float(a), float(b), gamma)
+                lock[ia, ib] = locking_angle_grid(cells, eta, d)
+                ratio[ia, ib] = packing_ratio_grid(
+                    cells, eta, d, m=p.block_m, n=p.block_n, n_layers=p.block_layers)[0]
         dims = list(_GRID_KEYS)
         ds = xr.Dataset(
             {"locking_angle": (dims, np.rad2deg(lock),
@@ -152,17 +165,21 @@ class Kinematics(Pipeline):
         pr_map, reach = packing_ratio_grid(cell, eta[:, None], d_over_a[None, :] * p.a,
                                            m=p.block_m, n=p.block_n, n_layers=p.block_layers)
         ctx.stage("eta-gamma design space")
-        gam = np.linspace(np.deg2rad(2), np.deg2rad(88), n_gamma)
-        ff, frac = zip(*(design_fraction(p.a, p.b, gam, eta, r * p.a)
-                         for r in p.design_d_ratios), strict=True)
         if len(p.design_gamma_bounds) % 2:
             raise ValueError(f"design_gamma_bounds_deg has {len(p.design_gamma_bounds)} "
                              "entries: give (lo, hi) pairs")
-        # the fraction over each stated gamma range: one mask on the midpoints of n_gamma
-        # equal gamma cells of (0, 90) deg, averaged over the cells inside each range (exact
-        # cell cover where the bounds are multiples of the cell width, 2 deg by default)
+        # two gamma grids: the map's (n_gamma points over [2, 88] deg; design_fraction_d*a)
+        # and, for the fraction over each stated gamma range, the midpoints of n_gamma equal
+        # gamma cells of (0, 90) deg averaged over the cells inside each range (exact cell
+        # cover where the bounds are multiples of the cell width, 2 deg by default); the
+        # two share one classification call over (d/a, eta, gamma)
+        gam = np.linspace(np.deg2rad(2), np.deg2rad(88), n_gamma)
         gm = (np.arange(n_gamma) + 0.5) * (np.pi / 2) / n_gamma
-        masks = {r: design_fraction(p.a, p.b, gm, eta, r * p.a)[0] for r in p.design_d_ratios}
+        both, _ = design_fraction(p.a, p.b, np.concatenate([gam, gm]), eta,
+                                  np.asarray(p.design_d_ratios) * p.a)
+        ff = both[..., :n_gamma]
+        frac = ff.mean(axis=(-2, -1))
+        masks = dict(zip(p.design_d_ratios, both[..., n_gamma:], strict=True))
         ranged = {}
         for g1, g2 in zip(p.design_gamma_bounds[::2], p.design_gamma_bounds[1::2],
                           strict=True):

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .geometry import Link, MiuraCell, check_theta
-from .kinematics import link_grid, locking_angle_grid, top_offset
+from .kinematics import cell_grid, link_grid, locking_angle_grid, top_offset
 from .stack import Stack
 from .validation import check_count
 
@@ -47,6 +47,7 @@ def packing_ratio_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, *, m: int 
                        ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """Packing ratios of m x n-cell blocks of ``n_layers`` over grids of eta [rad], d [m].
 
+    A :func:`~origami_core.kinematics.cell_grid` broadcasts its gamma with eta and d.
     Returns ``(ratio, reachable)``: ``reachable`` is False where the design
     self-locks before ``theta_stowed`` (its ratio there is the geometric value
     at theta_stowed, which the folding cannot reach; mask it when plotting).
@@ -59,7 +60,7 @@ def packing_ratio_grid(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, *, m: int 
     # the ratio is scale-free: evaluate it in units of the panel size, so that tiny or
     # huge lengths (a = 1e-300 m) neither underflow nor overflow
     scale = max(cell.a, cell.b)
-    unit = MiuraCell(cell.a / scale, cell.b / scale, cell.gamma)
+    unit = cell_grid(cell.a / scale, cell.b / scale, cell.gamma)
     d_unit = d / scale
     with np.errstate(over="ignore", invalid="ignore"):  # non-finite ratios raise below
         deployed = block_volume(unit, eta, d_unit, 0.0, nx, ny, n_layers)

@@ -104,3 +104,46 @@ def test_locking_grid_is_vectorised_like_scalar_calls():
     for i, e in enumerate(eta):
         for j, dd in enumerate(d):
             assert grid[i, j] == float(locking_angle_grid(cell, e, dd))
+
+
+SINGULAR_ETAS = [0.0, 1e-12, np.pi / 2 - 1e-12, np.pi / 2, np.pi / 2 + 1e-9, np.pi - 1e-9, np.pi]
+# next to 0 and 90 deg (89.94 deg: ~2000 ridges at d = 4a; the ridge count grows as
+# 1 / cos(gamma), so 90 deg - 1e-6 rad would take seconds per design)
+grid_gammas = st.one_of(gammas, st.sampled_from([1e-6, 1e-3, np.pi / 2 - 1e-2,
+                                                 np.pi / 2 - 1e-3]))
+grid_etas = st.one_of(etas, st.sampled_from(SINGULAR_ETAS))
+
+
+@settings(max_examples=10, deadline=None)
+@given(gamma=st.lists(grid_gammas, min_size=1, max_size=3),
+       eta=st.lists(grid_etas, min_size=1, max_size=3), r=st.floats(0.05, 4.0),
+       theta_max=thetas, rows=st.sampled_from([4, 4096]))
+def test_gamma_grid_equals_one_call_per_gamma(gamma, eta, r, theta_max, rows):
+    """A cell_grid broadcasts gamma with eta: the same locking angles (and flat-foldable
+    mask, and minimum margins up to theta_max, near 0 and 90 deg too) as one call per
+    gamma, whichever designs share a pass (ROWS_PER_PASS)."""
+    from unittest import mock
+
+    from origami_core import kinematics
+    from origami_core.kinematics import cell_grid, flat_foldable_grid
+
+    g, e = np.array(gamma), np.array(eta)
+    loop = np.stack([locking_angle_grid(MiuraCell(1.0, 0.8, gi), e, r) for gi in g], axis=-1)
+    m_loop = np.stack([contact_margin_min(MiuraCell(1.0, 0.8, gi), e, r, theta_max)[0]
+                       for gi in g], axis=-1)
+    cells = cell_grid(1.0, 0.8, g[None, :])
+    with mock.patch.object(kinematics, "ROWS_PER_PASS", rows):
+        grid = locking_angle_grid(cells, e[:, None], r)
+    flat = flat_foldable_grid(cells, e[:, None], r)
+    m_grid, _ = contact_margin_min(cells, e[:, None], r, theta_max)
+    assert grid.shape == loop.shape == flat.shape
+    np.testing.assert_allclose(grid, loop, rtol=0, atol=1e-12)
+    assert np.array_equal(flat, loop >= np.pi / 2)
+    np.testing.assert_allclose(m_grid, m_loop, rtol=0, atol=1e-12 * r)
+    # the margin itself, at fold angles next to 0 and 90 deg
+    th = np.array([0.0, 1e-9, theta_max, np.pi / 2 - 1e-9, np.pi / 2])
+    lk = link_grid(e[:, None, None], r)
+    by_gamma = np.stack([contact_margin(MiuraCell(1.0, 0.8, gi), lk, th)[:, 0] for gi in g],
+                        axis=1)
+    np.testing.assert_allclose(contact_margin(cell_grid(1.0, 0.8, g[None, :, None]), lk, th),
+                               by_gamma, rtol=0, atol=1e-12 * r)
