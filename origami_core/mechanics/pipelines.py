@@ -73,6 +73,9 @@ class StiffnessParams(AssemblyParams):
                                  "embedded Delaunay patch as it is, the same patch rigid, or "
                                  "plain (N4B5) panels with the link nodes tied to them",
                                  choices=("embedded", "rigid", "tied"))
+    n_layers: int = param(2, "sheets of the locked assembly (2: the paper's basic assembly; "
+                          "more: stiffness.layered_assembly, links staggered v = 1/3, 2/3)",
+                          lo=2, hi=8)
     readings: bool = param(True, "compute the readings table (eta*, K*, exponents of each "
                            "reading of the bar areas, sheets and link panels)")
 
@@ -83,9 +86,12 @@ class Stiffness(Pipeline):
     Params = StiffnessParams
 
     def stack(self, p: StiffnessParams) -> Stack:
-        """The basic assembly at the paper's isotropic link angle eta* = 56 deg (the study
-        sweeps eta; this is the design its headline is about)."""
-        return Stack.basic_assembly(p.cell(), p.link(np.deg2rad(PAPER_ETA_STAR_DEG)))
+        """The basic assembly (``n_layers`` sheets) at the paper's isotropic link angle
+        eta* = 56 deg (the study sweeps eta; this is the design its headline is about)."""
+        from .stiffness import layered_assembly
+
+        return layered_assembly(p.cell(), p.link(np.deg2rad(PAPER_ETA_STAR_DEG)), p.n_layers,
+                                u=(p.u1, p.u2), v=p.v)
 
     def run(self, p: StiffnessParams, ctx: RunContext) -> PipelineResult:
         from . import figures
@@ -140,6 +146,7 @@ class Stiffness(Pipeline):
             "closest_K_star": None if closest_K is None else
             f"{closest_K[0]}={closest_K[1]}: {closest_K[3]:.3g} N/m",
             "bar_area": p.bar_area, "sheets": p.sheets, "link_panel_mesh": p.link_panel_mesh,
+            "n_layers": p.n_layers,
             "readings": st.readings or None,
             "wall_s_pipeline": st.wall_s,
         }

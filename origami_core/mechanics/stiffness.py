@@ -227,8 +227,8 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
                   u: tuple[float, float] = DEFAULTS["u"], v: float = DEFAULTS["v"],
                   sheet: Material = PAPERBOARD, link_material: Material | None = None,
                   sheet_bending_factor: float = 1.0, bar_area: str = "paper",
-                  sheets: str = "elastic", link_panel_mesh: str = "embedded"
-                  ) -> dict[str, float]:
+                  sheets: str = "elastic", link_panel_mesh: str = "embedded",
+                  n_layers: int = 2) -> dict[str, float]:
     """Where the strain energy of the locked stack goes under an in-plane or axial load.
 
     Shares (summing to 1) of the linear strain energy, load along ``axis`` (0, 1, 2 =
@@ -243,7 +243,7 @@ def energy_shares(cell: MiuraCell, link: Link, theta: float, axis: int = 0, *,
         raise ValueError(f"axis = {axis} must be 0, 1 or 2")
     mesh = locked_mesh(cell, link, theta, u=u, v=v, sheet=sheet, link_material=link_material,
                        sheet_bending_factor=sheet_bending_factor, bar_area=bar_area,
-                       sheets=sheets, link_panel_mesh=link_panel_mesh)
+                       sheets=sheets, link_panel_mesh=link_panel_mesh, n_layers=n_layers)
     _, U, model = locked_response(mesh, supports, locks, lock_factor)
     dL, dphi = model.element_rates(model.X0, U[:, axis].reshape(-1, 3))
     e_bar = 0.5 * model.k_bar * dL**2
@@ -378,7 +378,7 @@ class EtaStarSearch:
                          sheet_bending_factor=p.sheet_bending_factor,
                          u=(p.u1, p.u2), v=p.v, sheet=Material(p.E1, p.nu, p.t1),
                          bar_area=p.bar_area, sheets=p.sheets,
-                         link_panel_mesh=p.link_panel_mesh)
+                         link_panel_mesh=p.link_panel_mesh, n_layers=p.n_layers)
         self.grid = np.arange(step, np.pi / 2 + 1e-12, step)
 
     def link_material(self, t: float) -> Material:
@@ -632,7 +632,7 @@ def stiffness_study(p: StiffnessParams, quick: bool = False) -> StiffnessStudy:
                              dict(units="N m-1", long_name="K* of the sensitivity run"))
         ds = ds.assign_coords(run=[f"{r[0]}={r[1]}" for r in rows])
     n_nodes = locked_mesh(cell, Link(float(eta[0]), p.d, p.w, p.t), p.theta, u=(p.u1, p.u2),
-                          v=p.v).model.n_nodes
+                          v=p.v, n_layers=p.n_layers).model.n_nodes
     wall = time.perf_counter() - t0
     ds.attrs.update(solver="sparse LU (SuperLU), one factorisation per eta, 3 load cases",
                     mesh_nodes=n_nodes, wall_s=wall, theta_deg=float(np.rad2deg(p.theta)),

@@ -183,6 +183,13 @@ def test_layered_assembly_meshes_and_softens_with_more_sheets():
     link = Link(np.deg2rad(56), 0.02)
     with pytest.raises(ParameterError, match="n_layers"):
         layered_assembly(CELL, link, 1)
+    from origami_core.cases import CaseError, parse_params
+    from origami_core.mechanics.pipelines import Stiffness, StiffnessParams
+
+    for bad in (1, 9, 2.5):
+        with pytest.raises(CaseError, match="n_layers"):
+            parse_params(StiffnessParams, {"n_layers": bad})
+    assert Stiffness().stack(parse_params(StiffnessParams, {"n_layers": 4})).n_layers == 4
     K = []
     for n in (2, 3, 4):
         m = locked_mesh(CELL, link, np.deg2rad(45), n_layers=n)
