@@ -26,21 +26,27 @@ amplitude scale of the k-Wave source is fitted on the free-field run.
 
 from __future__ import annotations
 
-import contextlib
 import importlib.util
 import logging
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 from unittest import mock
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import special
+from scipy import fft, special
+
+from origami_core.validation import check_count, check_range
 
 from .constants import C0, RHO0, wavelength, wavenumber
 from .fields import Field, GaussianBeam, WithImage
 
-__all__ = ["available", "import_kwave", "LineSources", "cylinder_check", "object_check"]
+if TYPE_CHECKING:
+    from .cloak import CloakDesign, SceneLayout
+
+__all__ = ["available", "import_kwave", "LineSources", "cylinder_check", "object_check",
+           "step_time", "slit_cloak_budget"]
 
 
 def available() -> bool:
@@ -58,7 +64,7 @@ def import_kwave():
 
     logger = logging.getLogger()
     level = logger.level
-    with mock.patch("urllib.request.urlretrieve", _no_download), contextlib.ExitStack():
+    with mock.patch("urllib.request.urlretrieve", _no_download):
         logger.setLevel(logging.ERROR)
         try:
             import kwave  # noqa: F401
@@ -107,8 +113,13 @@ def _taper(s: NDArray[np.float64], lo: float, hi: float, width: float) -> NDArra
     return np.sin(0.5 * np.pi * a) ** 2 * np.sin(0.5 * np.pi * b) ** 2
 
 
-def _simulate(kw, c, rho, dx, src_mask, src_amp, f0, t_end, cfl, pml):
-    """Run k-Wave and return the f0 phasor of p on the grid (running DFT, exp(-i w t))."""
+def _simulate(kw, c, rho, dx, src_mask, src_amp, f0, t_end, cfl, pml, n_steps=None):
+    """Run k-Wave and return the f0 phasor of p on the grid (running DFT, exp(-i w t)).
+
+    ``n_steps`` stops after that many of the ``Nt`` steps (for timing: the phasor is
+    then incomplete); ``info['step_s']`` and ``info['step_cpu_s']`` are the mean wall
+    and process CPU time of one step [s].
+    """
     Nx, Ny = c.shape
     dt = cfl * dx / float(c.max())
     Nt = int(np.ceil(t_end / dt))
@@ -136,13 +147,18 @@ def _simulate(kw, c, rho, dx, src_mask, src_amp, f0, t_end, cfl, pml):
     acc = np.zeros(c.shape, complex)
     rot = np.exp(1j * w0 * dt)
     ph = np.exp(1j * w0 * dt)  # phase of step n + 1 (the field after the step)
-    for _ in range(Nt):
+    n_run = Nt if n_steps is None else min(int(n_steps), Nt)
+    t_loop, cpu_loop = time.perf_counter(), time.process_time()
+    for _ in range(n_run):
         sim.step()
         acc += np.asarray(sim.p) * ph
         ph *= rot
+    step_s = (time.perf_counter() - t_loop) / max(n_run, 1)
+    step_cpu_s = (time.process_time() - cpu_loop) / max(n_run, 1)
     if not np.all(np.isfinite(acc)):
         raise FloatingPointError("k-Wave run went unstable (lower cfl or density_ratio)")
-    return acc * dt, dict(Nt=Nt, dt=dt, grid=(Nx, Ny))
+    return acc * dt, dict(Nt=Nt, dt=dt, grid=(Nx, Ny), step_s=step_s,
+                           step_cpu_s=step_cpu_s, steps_run=n_run)
 
 
 def _dense(inside, X, Y, dx, ratio, n_sub=4):
@@ -165,6 +181,19 @@ def _grid(box, dx, pad, pml):
     xs = x0 - pad - pml * dx + dx * np.arange(nx)
     ys = y0 - pad - pml * dx + dx * np.arange(ny)
     return np.meshgrid(xs, ys, indexing="ij")
+
+
+def _ground_grid(box, dx, pml):
+    """Grid of a ground scene: the FEM box padded by 0.3 m, 0.6 m of ground below it
+    (a dense inclusion in k-Wave), ``pml`` cells of PML around."""
+    x0, x1, _, y1 = box
+    return _grid((x0, x1, -0.6, y1), dx, 0.3, pml)
+
+
+def _ground_t_end(X, Y, frequency):
+    """Duration of a ground-scene run [s]: the tone burst (8 tau) and two transits of
+    the grid's diagonal, after which the f0 content has left through the PML."""
+    return 4 * 1.5 / frequency * 2 + 2 * np.hypot(X.max() - X.min(), Y.max() - Y.min()) / C0
 
 
 def _fem_at(scene, frequency, x, y, ppw=12.0):
@@ -249,7 +278,7 @@ def object_check(ppw: float = 8.0, frequency: float = 300.0, density_ratio: floa
     lam = wavelength(frequency)
     dx = lam / ppw
     x0, x1, y0, y1 = box
-    X, Y = _grid((x0, x1, -0.6, y1), dx, 0.3, pml)
+    X, Y = _ground_grid(box, dx, pml)
     src_row = np.argmin(np.abs(Y[0] - (y1 + 0.2)))
     lo, hi = X[pml, 0] + 0.2, X[-pml - 1, 0] - 0.2
     inner = (X[:, 0] > lo) & (X[:, 0] < hi)
@@ -265,7 +294,7 @@ def object_check(ppw: float = 8.0, frequency: float = 300.0, density_ratio: floa
     poly = design.cmap.object_polygon()
     rho_obj = _dense(lambda x, y: (y < 0) | point_in_polygon(x, y, poly), X, Y, dx,
                      density_ratio)
-    t_end = 4 * 1.5 / frequency * 2 + 2 * np.hypot(X.max() - X.min(), Y.max() - Y.min()) / C0
+    t_end = _ground_t_end(X, Y, frequency)
     runs = {}
     for name, rho in (("free", rho_free), ("ground", rho_ground), ("object", rho_obj)):
         runs[name], info = _simulate(kw, c, rho, dx, mask, amp, frequency, t_end, cfl, pml)
@@ -290,3 +319,66 @@ def object_check(ppw: float = 8.0, frequency: float = 300.0, density_ratio: floa
                                             / np.linalg.norm(refl_fem)),
                 wall_s=time.perf_counter() - t0, kwave_s=t_kw, grid=info["grid"],
                 Nt=info["Nt"], ppw=ppw, density_ratio=density_ratio)
+
+
+def step_time(shape: tuple[int, int], dx: float = 1e-3, n_steps: int = 20, cfl: float = 0.1,
+              density_ratio: float = 100.0, frequency: float = 300.0, pml: int = 20) -> dict:
+    """Measured wall time of one k-Wave step on an ``shape`` (nx, ny) grid of spacing
+    ``dx`` [m], set up as the ground scenes are (dense ground in the lower third, a
+    source row near the top, the running f0 DFT): ``step_s`` [s] and
+    ``ns_per_cell_step`` [ns], the mean wall time over ``n_steps`` steps after the
+    setup, and the same in process CPU time (``step_cpu_s``, ``cpu_ns_per_cell_step``:
+    less dependent on the machine's load; NumPy's FFT runs on one core)."""
+    check_count("n_steps", n_steps, 1)
+    nx, ny = (int(n) for n in check_count("shape", shape, 2 * pml + 8))
+    check_range("dx", dx, 0.0, lo_open=True, unit="m")
+    kw = import_kwave()
+    c = np.full((nx, ny), C0)
+    rho = np.full((nx, ny), RHO0)
+    rho[:, : ny // 3] = density_ratio * RHO0
+    mask = np.zeros((nx, ny), bool)
+    mask[pml + 2: nx - pml - 2, ny - pml - 4] = True
+    amp = np.ones(int(mask.sum()), complex)
+    _, info = _simulate(kw, c, rho, dx, mask, amp, frequency, (n_steps + 0.5) * cfl * dx / C0,
+                        cfl, pml, n_steps=n_steps)
+    return dict(shape=(nx, ny), cells=nx * ny, n_steps=info["steps_run"], step_s=info["step_s"],
+                step_cpu_s=info["step_cpu_s"], ns_per_cell_step=info["step_s"] / (nx * ny) * 1e9,
+                cpu_ns_per_cell_step=info["step_cpu_s"] / (nx * ny) * 1e9)
+
+
+def slit_cloak_budget(dx: float = 1e-3, cfl: float = 0.1, frequency: float = 300.0,
+                      pml: int = 20, ns_per_cell_step: float | None = None,
+                      design: CloakDesign | None = None,
+                      layout: SceneLayout | None = None) -> dict:
+    """Grid, time step and step count of a k-Wave run of the paper-2D slit cloak
+    (``CloakSpec(opening="slit")``: 8 mm slits in 3 mm plates at 5 cm) in the
+    ground-scene set-up of :func:`object_check` (the FEM box padded, ground, PML).
+
+    ``dx`` [m] must resolve the plates and slits: returns the cells across a slit
+    and across a plate, the grid ``(nx, ny)``, ``cells``, ``dt`` [s] (``cfl dx / c0``),
+    ``t_end`` [s], ``Nt``, the grid padded to FFT-friendly sizes (``fft_grid``,
+    ``fft_cells``) and, with a measured ``ns_per_cell_step`` (:func:`step_time` on an
+    FFT-friendly grid), ``estimate_s``: the time of one run [s] (a comparison needs
+    three: free field, ground, scene).  Builds no k-Wave objects, so it needs no
+    k-wave-python.
+    """
+    from .cloak import CloakSpec, SceneLayout, derive_design
+
+    check_range("dx", dx, 0.0, 0.1, lo_open=True, unit="m")
+    check_range("cfl", cfl, 0.0, 1.0, lo_open=True, hi_open=True)
+    design = design or derive_design(CloakSpec(opening="slit"), build_stack=False)
+    layout = layout or SceneLayout()
+    X, Y = _ground_grid(layout.box(design), dx, pml)
+    dt = cfl * dx / C0
+    t_end = _ground_t_end(X, Y, frequency)
+    # a run would pad the grid to FFT-friendly sizes: NumPy's FFT on 3033 x 1917
+    # (factors 337, 71) took 1.8x the time per cell of 3072 x 1920
+    fft_grid = tuple(fft.next_fast_len(n) for n in X.shape)
+    out = dict(dx=dx, cells_per_slit=design.spec.hole_diameter / dx,
+               cells_per_plate=design.spec.t / dx, grid=X.shape, cells=X.size,
+               fft_grid=fft_grid, fft_cells=int(np.prod(fft_grid)), dt=dt, t_end=t_end,
+               Nt=int(np.ceil(t_end / dt)))
+    if ns_per_cell_step is not None:
+        check_range("ns_per_cell_step", ns_per_cell_step, 0.0, lo_open=True)
+        out["estimate_s"] = out["Nt"] * out["fft_cells"] * ns_per_cell_step * 1e-9
+    return out
