@@ -34,7 +34,7 @@ from .cloak import (
 from .constants import C0, TIME_CONVENTION, wavenumber
 from .design import equivalent_slit_width, slit_inertance
 from .evaluate import Detector, band_summary, detector_scores, solve_band, solve_point
-from .metrics import SECTORS, pattern_radius
+from .metrics import SECTORS, circle_points, pattern_radius
 from .params import CloakParams
 from .plates import PLATE_MATERIALS, PLATE_MOTIONS
 from .solve import limit_meshes
@@ -406,8 +406,6 @@ class Cloak(Pipeline):
         """Far-field patterns, the fields on the pattern circle and the sector s of the
         ground (zero: the background is the exact flat-ground solution), the object and
         the physical cloak."""
-        from .metrics import circle_points
-
         k = wavenumber(p.frequency)
         cx, cy, cphi = circle_points(det.radius, det.n_circle, ground=True)
         scene0 = object_scene(design, lay)

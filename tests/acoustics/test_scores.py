@@ -167,3 +167,15 @@ def test_bad_detector_inputs():
         echo_reduction_db(0.0, 1.0)
     with pytest.raises(ValueError, match="r_scatter"):
         pattern_radius((-2.0, 2.0, 0.0, 1.0), 1.5)
+
+
+@pytest.mark.parametrize("kw,name", [(dict(band_f_min=350.0, band_f_max=250.0), "band_f_max"),
+                                     (dict(compare_arrangements=("zigzag",)),
+                                      "compare_arrangements"),
+                                     (dict(variant_motions=("wobbly",)), "variant_motions"),
+                                     (dict(opening="slit"), "opening")])
+def test_acoustic_cloak_params_reject_bad_score_options(kw, name):
+    from acoustics.pipelines import AcousticCloakParams
+
+    with pytest.raises(ValueError, match=name):
+        AcousticCloakParams(**kw)
