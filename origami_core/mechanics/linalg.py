@@ -84,10 +84,12 @@ class Factorization:
         64-bit mantissa on x86) and rounded to double.  Each step reduces the forward error
         by about cond(K) eps_double, to about eps_double + cond(K) eps_extended, so every
         back-end converges to the same solution of the same (double) matrix: on the 7-layer
-        tangent the routes differ by 3e-9 unrefined (cond(K) ~ 1e7: a residual in double
+        tangent the routes differ by 3e-9 unrefined (of order cond(K) eps: a residual in double
         cannot tell them apart, its rounding floor being 5e-11 |b|) and by <= 4e-13 after one
         step (benchmarks/results/mechanics_solvers.md).  A step costs one extended-precision
-        matrix-vector product and one solve.
+        matrix-vector product and one solve.  Where ``np.longdouble`` is plain double
+        (Windows, ARM macOS) this is fixed-precision refinement, which cannot go below the
+        cond(K) eps of every back-end.
         """
         b = np.asarray(rhs, dtype=float)
         x = self._solve(b)

@@ -123,6 +123,8 @@ def _stack_system(n_layers: int, n_cells: int):
 def _routes_agree_after_refinement(data, asm, b):
     """Every installed route, refined once (extended-precision residual), within 1e-10
     (max norm, relative to max |x|) of SuperLU refined once; returns the unrefined spread."""
+    if np.finfo(np.longdouble).nmant < 63:  # long double = double: no extended residual
+        pytest.skip("np.longdouble has no extended precision on this platform")
     ref = factorize_data(asm, data, method="superlu").solve(b, refine=1)
     spread = 0.0
     for method in ("banded", "superlu-nd", "pardiso"):
