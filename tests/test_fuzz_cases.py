@@ -1,12 +1,12 @@
 """Fuzz every case file (issue 10): hostile values are rejected in one line, never crash.
 
-Seeded and bounded (about a minute on two cores).  Every mutant of every case file
-is validated the way ``spaced-origami run`` does before computing (load_case,
-parse_params, sweep_grid); the rejected ones also go through the CLI (exit 2, one
-line, no traceback) until a deadline; a deterministic sample of the accepted
-mutants of the cheap pipelines runs with ``--quick`` through the CLI, and every
-float of its summary and result.nc must be finite.  Run with ``pytest -s`` for the
-counts.
+Seeded and deterministic (no deadlines: the same checks on a loaded machine).  Every
+mutant of every case file is validated the way ``spaced-origami run`` does before
+computing (load_case, parse_params, sweep_grid); one rejected mutant of every (case,
+mutation kind) also goes through the CLI (exit 2, one line, no traceback); one accepted
+mutant of each cheap pipeline, from the edgiest value kind it accepts (0, a short list,
+2, 0.5, ...), runs with ``--quick`` through the CLI, and every float of its summary and
+result.nc must be finite.  Run with ``pytest -s`` for the counts.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import math
 import random
 import time
 import tomllib
+from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
@@ -36,8 +37,9 @@ VALUES: list[Any] = [0, -1, -1e9, 1e308, math.nan, math.inf, -math.inf, "abc", [
                      0.5, 2]
 HOSTILE = ("=nan", "=inf", "=-inf", "=1e+308")  # labels of values no parameter may accept
 CHEAP = ("kinematics", "heat_shield", "heat_shield_trade")
-CLI_DEADLINE_S = 8.0
-RUN_DEADLINE_S = 15.0
+# value kinds of the accepted mutants, edgiest first: one run per cheap pipeline from the
+# first kind it accepts (a singular zero, a list of another length, a small count, ...)
+RUN_PREFERENCE = ("0", "[1, 2]", "2", "0.5", "inf", "-1", "True")
 
 
 def _toml_value(v: Any) -> str:
@@ -131,6 +133,17 @@ def mutants(case_path: Path) -> list[tuple[str, dict]]:
     return out
 
 
+def _kind(label: str) -> str:
+    """The mutation kind of a label: the value written (``0``, ``nan``, ``'abc'``...),
+    ``del``, ``add``, the [case] field changed (``case.name``) or a bad sweep spec."""
+    if label.startswith(("del ", "add ")):
+        return label[:3]
+    head, value = label.split("=", 1)
+    if head.startswith("case."):
+        return head
+    return "sweep spec" if value.startswith("{") else value
+
+
 def _validate(path: Path) -> tuple[str, str]:
     """('accepted' | 'rejected' | 'traceback', detail) as `run` decides before computing."""
     try:
@@ -181,8 +194,9 @@ def test_fuzz_every_case_file(tmp_path, monkeypatch):
                   cli_not_exit_2=0, runs=0, run_rejected=0, nan_inf_escapes=0,
                   hostile_accepted=0)
     problems: list[str] = []
-    accepted: list[tuple[str, Path]] = []
-    rejected: list[tuple[str, Path]] = []
+    accepted: dict[tuple[str, str], list[tuple[str, Path]]] = defaultdict(list)  # (pipe, kind)
+    rejected: dict[tuple[str, str], list[tuple[str, Path]]] = defaultdict(list)  # (case, kind)
+    phase_s = {"validate": -time.perf_counter()}
     for case_path in CASES:
         for k, (label, doc) in enumerate(mutants(case_path)):
             path = tmp_path / "m" / case_path.stem / f"{k}.toml"
@@ -195,18 +209,18 @@ def test_fuzz_every_case_file(tmp_path, monkeypatch):
             if verdict == "traceback":
                 problems.append(f"traceback {tag}: {detail}")
             elif verdict == "accepted":
-                accepted.append((detail, path))
+                accepted[(detail, _kind(label))].append((tag, path))
                 if label.endswith(HOSTILE) and not label.endswith("h_contact=inf"):
                     counts["hostile_accepted"] += 1  # h_contact = inf means "merge"
                     problems.append(f"accepted hostile value {tag}")
             else:
-                rejected.append((tag, path))
+                rejected[(case_path.stem, _kind(label))].append((tag, path))
 
-    t0 = time.perf_counter()  # the rejected ones through the CLI: exit 2, one line
-    rng.shuffle(rejected)
-    for tag, path in rejected:
-        if time.perf_counter() - t0 > CLI_DEADLINE_S:
-            break
+    phase_s["cli"] = -time.perf_counter()
+    phase_s["validate"] -= phase_s["cli"]
+    # one rejected mutant of every (case, kind) through the CLI: exit 2, one line
+    for key in sorted(rejected):
+        tag, path = rng.choice(rejected[key])
         code, err = _cli(["run", str(path), "--out", str(tmp_path / "rej"), "--quiet"])
         counts["cli_checked"] += 1
         if code is None or "Traceback" in err:
@@ -217,12 +231,13 @@ def test_fuzz_every_case_file(tmp_path, monkeypatch):
             problems.append(f"CLI exit {code} {tag}: {err!r}")
     assert not (tmp_path / "rej").exists() or not any((tmp_path / "rej").iterdir())
 
-    t0 = time.perf_counter()  # a deterministic sample of accepted cheap mutants, --quick
-    cheap = [path for pipe, path in accepted if pipe in CHEAP]
-    rng.shuffle(cheap)
-    for i, path in enumerate(cheap):
-        if time.perf_counter() - t0 > RUN_DEADLINE_S:
-            break
+    phase_s["runs"] = -time.perf_counter()
+    phase_s["cli"] -= phase_s["runs"]
+    # one accepted mutant per cheap pipeline, of the edgiest kind it accepts, --quick
+    cheap = [rng.choice(accepted[(pipe, kind)]) for pipe in CHEAP
+             for kind in [next((k for k in RUN_PREFERENCE if (pipe, k) in accepted), None)]
+             if kind is not None]
+    for i, (_, path) in enumerate(cheap):
         out = tmp_path / "acc" / str(i)
         summaries.clear()
         code, err = _cli(["run", str(path), "--out", str(out), "--quick", "--quiet",
@@ -248,7 +263,10 @@ def test_fuzz_every_case_file(tmp_path, monkeypatch):
             counts["nan_inf_escapes"] += 1
             problems.append(f"non-finite output of {path.read_text()!r}: {bad[:5]}")
 
-    print("\nfuzz counts:", json.dumps(counts))
+    phase_s["runs"] += time.perf_counter()
+    print("\nfuzz counts:", json.dumps(counts), "phases [s]:",
+          json.dumps({k: round(v, 1) for k, v in phase_s.items()}))
+    print("runs:", "; ".join(tag for tag, _ in cheap))
     for p in problems[:20]:
         print("  ", p)
     assert counts["inputs"] > 1000 and counts["runs"] >= 3 and counts["cli_checked"] > 100
