@@ -86,11 +86,12 @@ def closure_beta(cell, eta, theta):
 
     Link 1 on the reference panel moves the upper sheet by d u1(beta1); link 2
     can reach any vector of length d normal to its hinge, so closure is the
-    scalar equation u1(beta1) . hinge2 = 0, solved by bisection on [0, pi] and
-    [pi, 2 pi]; the root in [0, pi] is kept (the link stays on the upper side of
-    its own panel; past the self-locking angle the upper sheet may then lie
-    below, which is the interpenetrated, unreachable part of the path).  beta2 then
-    follows from u2(beta2) = u1(beta1).  Returns ((beta1, beta2), u1).
+    scalar equation u1(beta1) . hinge2 = 0, solved by bisection on [0, pi] (the
+    other root is that one plus pi: u1 is linear in cos and sin beta); the root in
+    [0, pi] is the one kept (the link stays on the upper side of its own panel;
+    past the self-locking angle the upper sheet may then lie below, which is the
+    interpenetrated, unreachable part of the path).  beta2 then follows from
+    u2(beta2) = u1(beta1).  Returns ((beta1, beta2), u1).
     """
     with mpmath.workdps(40):
         return _closure_beta(cell, eta, theta)
@@ -104,11 +105,13 @@ def _closure_beta(cell, eta, theta):
     def u1(beta):
         return _comb(mpmath.cos(beta), e1, mpmath.sin(beta), n1)
 
-    def g(beta):
-        return _dot(u1(beta), h2)
+    # u1(beta) . h2, with the two dot products taken once (u1 is linear in cos, sin beta)
+    p, q = _dot(e1, h2), _dot(n1, h2)
 
-    roots = [_bisect(g, M(0), mpmath.pi), _bisect(g, mpmath.pi, 2 * mpmath.pi)]
-    beta1 = roots[0]
+    def g(beta):
+        return p * mpmath.cos(beta) + q * mpmath.sin(beta)
+
+    beta1 = _bisect(g, M(0), mpmath.pi)
     u = u1(beta1)
     beta2 = mpmath.atan2(_dot(u, n2), _dot(u, e2))
     resid = _comb(mpmath.cos(beta2), e2, mpmath.sin(beta2), n2)
