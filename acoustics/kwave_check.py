@@ -323,13 +323,14 @@ def object_check(ppw: float = 8.0, frequency: float = 300.0, density_ratio: floa
 
 def step_time(shape: tuple[int, int], dx: float = 1e-3, n_steps: int = 20, cfl: float = 0.1,
               density_ratio: float = 100.0, frequency: float = 300.0, pml: int = 20) -> dict:
-    """Measured wall time of one k-Wave step on an ``shape`` (nx, ny) grid of spacing
+    """Measured wall time of one k-Wave step on a ``shape`` (nx, ny) grid of spacing
     ``dx`` [m], set up as the ground scenes are (dense ground in the lower third, a
     source row near the top, the running f0 DFT): ``step_s`` [s] and
     ``ns_per_cell_step`` [ns], the mean wall time over ``n_steps`` steps after the
     setup, and the same in process CPU time (``step_cpu_s``, ``cpu_ns_per_cell_step``:
     less dependent on the machine's load; NumPy's FFT runs on one core)."""
     check_count("n_steps", n_steps, 1)
+    check_count("len(shape)", len(shape), 2, 2)
     nx, ny = (int(n) for n in check_count("shape", shape, 2 * pml + 8))
     check_range("dx", dx, 0.0, lo_open=True, unit="m")
     kw = import_kwave()
