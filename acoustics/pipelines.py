@@ -118,7 +118,7 @@ class AcousticCloakParams(CloakParams):
     reading2d_thicknesses: tuple[float, ...] = param(
         ACRYLIC_THICKNESSES, "2-D reading: plate thicknesses of the ratio-vs-thickness line "
         "(the paper prints none: 1.5 mm, its one printed acrylic thickness, to 6 mm; quick: "
-        "the ends)", unit="m", lo=0, hi=0.05, lo_open=True)
+        "the case's t and the last)", unit="m", lo=0, hi=0.05, lo_open=True)
     variant_materials: tuple[str, ...] = param(tuple(PLATE_MATERIALS), "plate materials of "
                                                "the material x motion table (quick: the "
                                                "first)", choices=None)
@@ -332,19 +332,23 @@ class Cloak(Pipeline):
         # twin stands in (1.5 % apart on chevron plates, docs/acoustics_readings.md), and
         # band_model_reading2d says which
         band_model = "twin" if ctx.quick else "literal_slit"
+        todo = (("reading2d", band_model),) + ((("reading2d_impedance", "impedance"),)
+                                                if not ctx.quick else ())  # quick: skipped
         bands = {name: solve_band(scenes[model][0], freqs, angles, scenes[model][1],
-                                  p.obs_step, p.waist)[0] / bo
-                 for name, model in (("reading2d", band_model),
-                                     ("reading2d_impedance", "impedance"))}
+                                  p.obs_step, p.waist)[0] / bo for name, model in todo}
         out["band_model_reading2d"] = band_model
-        for name in ("reading2d", "reading2d_impedance"):
+        for name in bands:
             b = band_summary(bands[name])
             out.update({f"band_mean_ratio_{name}": b["mean"],
                         f"band_worst_ratio_{name}": b["worst"]})
         ts = list(p.reading2d_thicknesses)
-        ts = [ts[0], ts[-1]] if ctx.quick and len(ts) > 2 else ts
+        ts = sorted({p.t, ts[-1]}) if ctx.quick else ts  # quick: the case's t and the last
         line = []
         for t in ts:
+            if np.isclose(t, p.t, rtol=0.0, atol=1e-12):  # the reading's own t: solved above
+                line.append((t, out["ratio_reading2d_impedance"], d2.cmap.H1, d2.info["c"],
+                             d2.info["impedance_ratio"]))
+                continue
             dt = derive_design(p.spec(**READING_2D, t=t))
             so = solve_point(object_scene(dt, lay), f, opts, p.obs_step)["s"]
             sc_t = solve_point(cloak_scene(dt, lay, "impedance"), f, opts, p.obs_step)["s"]
