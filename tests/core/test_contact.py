@@ -67,32 +67,45 @@ def test_ridge_crossing_is_where_dy_reaches_m_L(gamma, eta, r, m):
     assert u[0] < m <= u[-1] * (1 + 1e-9)
 
 
-@settings(max_examples=150, deadline=None)
-@given(gamma=gammas, eta=etas, r=st.floats(0.05, 3.0), theta=thetas)
-def test_exact_minimum_is_below_the_margin_anywhere(gamma, eta, r, theta):
+def _batch(draws):
+    """(cell_grid, link_grid, *columns) of a list of design tuples (gamma, eta, r, ...):
+    the designs of one example in one broadcast call (the per-call cost dominates)."""
+    from origami_core.kinematics import cell_grid
+
+    cols = [np.array(c) for c in zip(*draws, strict=True)]
+    return cell_grid(1.0, 1.0, cols[0]), link_grid(cols[1], cols[2]), *cols
+
+
+# 150 designs in batches of up to 15 (one call per batch, not per design)
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.tuples(gammas, etas, st.floats(0.05, 3.0), thetas), min_size=5,
+                max_size=15))
+def test_exact_minimum_is_below_the_margin_anywhere(designs):
     """contact_margin_min is a lower bound of the margin at any fold angle, and is attained."""
-    cell = MiuraCell(1.0, 1.0, gamma)
+    cell, link, _, eta, r, theta = _batch(designs)
     m_min, th_min = contact_margin_min(cell, eta, r)
-    link = Link(eta, r)
     tol = 1e-12 * (1.0 + r)
-    assert contact_margin(cell, link, theta) >= m_min - tol
-    assert abs(contact_margin(cell, link, th_min) - m_min) <= tol
+    assert np.all(contact_margin(cell, link, theta) >= m_min - tol)
+    assert np.all(np.abs(contact_margin(cell, link, th_min) - m_min) <= tol)
 
 
-@settings(max_examples=100, deadline=None)
-@given(gamma=gammas, eta=etas, r=st.floats(0.05, 3.0))
-def test_flat_foldable_means_no_penetration(gamma, eta, r):
+# 100 designs in batches of up to 15
+@settings(max_examples=10, deadline=None)
+@given(st.lists(st.tuples(gammas, etas, st.floats(0.05, 3.0)), min_size=5, max_size=15))
+def test_flat_foldable_means_no_penetration(designs):
     """locking_angle_grid and contact_margin_min agree: a flat-foldable design's exact
     minimum margin (up to 1e-11 rad from the flat state) is not a penetration."""
-    cell = MiuraCell(1.0, 1.0, gamma)
-    lock = float(locking_angle_grid(cell, eta, r))
+    cell, link, _, eta, r = _batch(designs)
+    lock = locking_angle_grid(cell, eta, r)
     m_min, _ = contact_margin_min(cell, eta, r, theta_max=np.pi / 2 - 1e-11)
-    if abs(eta - np.pi / 2) < 1e-12:
-        assert lock == np.pi / 2  # zero gap on Path (ii), flat-foldable by the paper's reading
-    elif lock == np.pi / 2:
-        assert m_min >= -1e-12 * r
-    else:
-        assert contact_margin(cell, Link(eta, r), min(lock + 1e-9, np.pi / 2)) < 0.0
+    # zero gap on Path (ii) at eta = 90 deg: flat-foldable by the paper's reading
+    perpendicular = np.abs(eta - np.pi / 2) < 1e-12
+    assert np.all(lock[perpendicular] == np.pi / 2)
+    flat = ~perpendicular & (lock == np.pi / 2)
+    assert np.all(m_min[flat] >= -1e-12 * r[flat])
+    locks = ~perpendicular & ~flat
+    after = contact_margin(cell, link, np.minimum(lock + 1e-9, np.pi / 2))
+    assert np.all(after[locks] < 0.0)
 
 
 def test_locking_grid_is_vectorised_like_scalar_calls():
