@@ -6,25 +6,33 @@
 2. Classification (locking-angle) map over 181 eta x 50 d: time against the
    error of the locking angle versus n_theta samples (reference: n_theta = 5761).
 3. Packing-ratio map over the same grid.
+4. The eta-gamma design space (181 eta x 90 gamma, the pipeline's two gamma grids, at
+   d = 0.5a, a, 2a): one classification call over a cell_grid against one
+   locking_angle_grid call per (d, gamma), in the same run; error = designs classified
+   differently (the two must agree exactly).
 
 Usage: python benchmarks/bench_kinematics.py [--smoke]
 """
 
 from __future__ import annotations
 
-import argparse
-import datetime
 import math
+import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from _record import best, record  # benchmarks/ is the script folder
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from origami_core import MiuraCell, sway_angle  # noqa: E402
-from origami_core.bench import machine_description  # noqa: E402
-from origami_core.kinematics import link_grid, locking_angle_grid  # noqa: E402
+from origami_core.kinematics import (  # noqa: E402
+    cell_grid,
+    flat_foldable_grid,
+    link_grid,
+    locking_angle_grid,
+)
 from origami_core.packing import packing_ratio_grid  # noqa: E402
 
 
@@ -46,20 +54,13 @@ def beta_scalar(a, b, gamma, eta, theta):
     return beta + math.pi if beta < 0 else beta
 
 
-def best(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+def _load() -> str:
+    return ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--smoke", action="store_true")
-    args = ap.parse_args()
-    n_eta, n_th, n_d = (37, 18, 10) if args.smoke else (181, 90, 50)
+def main(smoke: bool) -> None:
+    n_eta, n_th, n_d = (37, 18, 10) if smoke else (181, 90, 50)
+    print(f"load average (1, 5, 15 min) at the start: {_load()}")
     cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
     eta = np.linspace(0, np.pi, n_eta)
     theta = np.linspace(0, np.pi / 2, n_th)
@@ -71,7 +72,7 @@ def main() -> None:
         return sway_angle(cell, link_grid(eta[:, None, None], d[None, None, :]),
                           theta[None, :, None] + 0 * d[None, None, :])
 
-    t_vec, bv = best(vec)
+    t_vec, bv = best(vec), vec()
     t0 = time.perf_counter()
     bs = np.array([[[beta_scalar(cell.a, cell.b, cell.gamma, e, t) for _ in d] for t in theta]
                    for e in eta])
@@ -85,8 +86,10 @@ def main() -> None:
     # 2. locking-angle map: time vs accuracy in n_theta
     ref = locking_angle_grid(cell, eta[:, None], d[None, :], n_theta=5761)
     for nt in (91, 361, 721, 1441):
-        t, lk = best(lambda nt=nt: locking_angle_grid(cell, eta[:, None], d[None, :],
-                                                        n_theta=nt), repeat=2)
+        def lock_map(nt=nt):
+            return locking_angle_grid(cell, eta[:, None], d[None, :], n_theta=nt)
+
+        t, lk = best(lock_map, n=2, warmup=False), lock_map()
         e = float(np.abs(lk - ref).max())
         mis = int(((lk < np.pi / 2) != (ref < np.pi / 2)).sum())
         lines.append(f"| classification map {n_eta} x {n_d}, n_theta = {nt} | vectorised + "
@@ -94,24 +97,43 @@ def main() -> None:
                      f"max locking-angle diff {np.rad2deg(e):.1e} deg |")
 
     # 3. packing-ratio map (includes the classification at the default n_theta)
-    t, (pr, ok) = best(lambda: packing_ratio_grid(cell, eta[:, None], d[None, :]), repeat=2)
+    def pack_map():
+        return packing_ratio_grid(cell, eta[:, None], d[None, :])
+
+    t, (_, ok) = best(pack_map, n=2, warmup=False), pack_map()
     lines.append(f"| packing-ratio map {n_eta} x {n_d} (4 x 3 x 2 block) | closed-form cuboid | "
                  f"{t:.3f} s | {int(ok.sum())} reachable designs | exact cuboid (tests: = "
                  "vertex bounding box to 1e-12) |")
 
-    today = datetime.date.today().isoformat()
-    text = "\n".join([
-        "## Kinematics (`benchmarks/bench_kinematics.py`)", "",
-        f"Measured {today} on {machine_description()}"
-        + (" (smoke sizes)" if args.smoke else "")
-        + "; the machine was shared with other jobs, times are best of several runs.", "",
-        "| what | method | time | reference | error |", "|---|---|---|---|---|", *lines, ""])
-    print(text)
-    if not args.smoke:
-        out = Path(__file__).parent / "results" / "kinematics.md"
-        out.parent.mkdir(exist_ok=True)
-        out.write_text(text)
+    # 4. eta-gamma design space: one call over (d, eta, gamma) against one per (d, gamma)
+    n_g = 10 if smoke else 45
+    gam = np.concatenate([np.linspace(np.deg2rad(2), np.deg2rad(88), n_g),
+                          (np.arange(n_g) + 0.5) * (np.pi / 2) / n_g])
+    ratios = np.array([0.5, 1.0, 2.0])
+
+    def design_grid():
+        return flat_foldable_grid(cell_grid(cell.a, cell.b, gam[None, None, :]),
+                                  eta[None, :, None], ratios[:, None, None] * cell.a)
+
+    def design_loop():
+        return np.stack([np.stack([locking_angle_grid(MiuraCell(cell.a, cell.b, float(g)),
+                                                      eta, r * cell.a) >= np.pi / 2
+                                   for g in gam], axis=-1) for r in ratios])
+
+    t_grid, t_loop = best(design_grid, n=2, warmup=False), best(design_loop, n=1, warmup=False)
+    mis = int((design_grid() != design_loop()).sum())
+    lines.append(f"| design space {ratios.size} d x {n_eta} eta x {gam.size} gamma "
+                 f"({ratios.size * n_eta * gam.size} designs) | one call (cell_grid) | "
+                 f"{t_grid:.3f} s | one call per (d, gamma) {t_loop:.3f} s, ratio "
+                 f"{t_loop / t_grid:.1f}x | classified differently: {mis} |")
+
+    print("| what | method | time | reference | error |", "|---|---|---|---|---|", *lines,
+          sep="\n")
+    print(f"load average (1, 5, 15 min) at the end: {_load()}")
 
 
 if __name__ == "__main__":
-    main()
+    smoke = "--smoke" in sys.argv
+    with record("kinematics", "Kinematics (`benchmarks/bench_kinematics.py`)", smoke,
+                note="Times are best of several runs."):
+        main(smoke)
