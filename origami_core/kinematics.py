@@ -20,6 +20,7 @@ Conventions, checked against an independent 3-D closure in the tests:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -139,7 +140,8 @@ def top_offset(cell: MiuraCell, link: Link, theta: ArrayLike, beta: ArrayLike | 
     return np.stack(np.broadcast_arrays(dx, *_offset_yz(link, c, (n1, n2), cb, sb)), axis=-1)
 
 
-def _offset_terms(cell: MiuraCell, link: Link, g: MiuraGeometry, beta: ArrayLike | None):
+def _offset_terms(cell: MiuraCell, link: Link, g: MiuraGeometry, beta: ArrayLike | None,
+                  ) -> tuple[tuple[Array, ...], tuple[Array, Array], Array, Array]:
     """Constants, norms, cos(beta), sin(beta) of Eq. Delta_xyz at the geometry ``g`` (beta
     on the rigid path if None, in [0, pi] by construction; a given beta is validated in
     [0, 180] deg); evaluated once for the offset and the margin."""
@@ -196,7 +198,8 @@ def cell_grid(a: float, b: float, gamma: ArrayLike) -> MiuraCell:
     return cell
 
 
-def _by_rows(cell: MiuraCell, eta: ArrayLike, d: ArrayLike, rows_fn) -> np.ndarray:
+def _by_rows(cell: MiuraCell, eta: ArrayLike, d: ArrayLike,
+             rows_fn: Callable[[MiuraCell, Array, Array], np.ndarray]) -> np.ndarray:
     """``rows_fn(cell, eta, d)`` over the designs broadcast from (cell.gamma, eta, d), as one
     axis of rows (gamma, eta, d of shape (R,)), :data:`ROWS_PER_PASS` rows at a time; its
     results (shape (..., R)) are put back in the broadcast shape, ``(..., *shape)``."""
