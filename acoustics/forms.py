@@ -65,20 +65,30 @@ def assemble_stiffness_mass(basis, a11: CArray, a12: CArray, a22: CArray, m: CAr
     P4): the assembly that dominates a P3/P4 solve.
     """
     nb = basis.Nbfun
-    phi = np.array([np.asarray(basis.basis[i][0]) for i in range(nb)])  # (nb, ne, nq)
+    # (ne, nb, nq) arrays: per element, a batched product (u * w) @ v^T gives (nb, nb)
+    phi = np.array([np.asarray(basis.basis[i][0]) for i in range(nb)]).transpose(1, 0, 2)
     grad = np.array([np.asarray(basis.basis[i][0].grad) for i in range(nb)])  # (nb, 2, ne, nq)
+    gx, gy = grad[:, 0].transpose(1, 0, 2), grad[:, 1].transpose(1, 0, 2)
     dx = np.asarray(basis.dx)
-    gx, gy = grad[:, 0], grad[:, 1]
-    w11, w22, w12 = a11 * dx, a22 * dx, a12 * dx
-    ke = (np.einsum("ieq,jeq,eq->ije", gx, gx, w11, optimize=True)
-          + np.einsum("ieq,jeq,eq->ije", gy, gy, w22, optimize=True))
+
+    def local(u, v, coef):
+        """sum_q u_i v_j coef dx per element (ne, nb, nb); real products, the imaginary
+        part only on the elements where the coefficient has one (the PML)."""
+        w = coef * dx
+        out = np.matmul(u * w.real[:, None, :], v.transpose(0, 2, 1)).astype(complex)
+        im = np.flatnonzero(np.any(w.imag != 0, axis=1))
+        if im.size:
+            out[im] += 1j * np.matmul(u[im] * w.imag[im, None, :], v[im].transpose(0, 2, 1))
+        return out
+
+    ke = local(gx, gx, a11) + local(gy, gy, a22)
     if np.any(a12 != 0):
-        cross = np.einsum("ieq,jeq,eq->ije", gx, gy, w12, optimize=True)
-        ke = ke + cross + cross.transpose(1, 0, 2)
-    me = np.einsum("ieq,jeq,eq->ije", phi, phi, m * dx, optimize=True)
-    dofs = basis.element_dofs  # (nb, ne)
-    rows = np.broadcast_to(dofs[:, None, :], ke.shape).ravel()
-    cols = np.broadcast_to(dofs[None, :, :], ke.shape).ravel()
+        cross = local(gx, gy, a12)
+        ke += cross + cross.transpose(0, 2, 1)
+    me = local(phi, phi, m)
+    dofs = basis.element_dofs.T  # (ne, nb)
+    rows = np.broadcast_to(dofs[:, :, None], ke.shape).ravel()
+    cols = np.broadcast_to(dofs[:, None, :], ke.shape).ravel()
     n = basis.N
     K = sparse.coo_matrix((ke.ravel(), (rows, cols)), shape=(n, n)).tocsr()
     M = sparse.coo_matrix((me.ravel(), (rows, cols)), shape=(n, n)).tocsr()

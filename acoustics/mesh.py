@@ -34,6 +34,7 @@ from scipy import sparse
 from scipy.sparse.csgraph import connected_components
 from skfem import ElementTriP3, ElementTriP4, MeshTri1
 from skfem.element.element_h1 import ElementH1
+from skfem.mapping import MappingIsoparametric
 from skfem.mesh.mesh_2d_2 import Mesh2D2
 from skfem.refdom import RefLine
 
@@ -76,8 +77,48 @@ class ElementLineLagrange(ElementH1):
         return phi, np.array([dphi])
 
 
+class _IsoparametricMapping(MappingIsoparametric):
+    """scikit-fem's isoparametric map with the inverse started at the straight triangle's
+    inverse (its Newton iteration starts at (0.5, 0.5): ~16 steps instead of 2-3 for
+    the facet points of every FacetBasis and the probes)."""
+
+    def invF(self, x, tind=None, newton_max_iters=50, newton_tol=1e-12):
+        last = getattr(self, "_last_inverse", None)  # FacetBasis asks twice for the same
+        if (last is not None and last[0].shape == x.shape and np.array_equal(last[0], x)
+                and np.array_equal(last[1], tind)):
+            return last[2].copy()
+        X = self._invF(x, tind, newton_max_iters, newton_tol)
+        self._last_inverse = (x.copy(), None if tind is None else np.array(tind), X.copy())
+        return X
+
+    def _invF(self, x, tind, newton_max_iters, newton_tol):
+        t = self.mesh.t if tind is None else self.mesh.t[:, tind]
+        p = self.mesh.doflocs
+        a = p[:, t[0]][:, :, None]
+        b, c = p[:, t[1]][:, :, None] - a, p[:, t[2]][:, :, None] - a
+        d = x - a
+        det = b[0] * c[1] - b[1] * c[0]
+        X = np.stack([c[1] * d[0] - c[0] * d[1], b[0] * d[1] - b[1] * d[0]]) / det
+        X = np.clip(X, 0.0, 1.0)
+        for _ in range(newton_max_iters):
+            dX = np.einsum("ijkl,jkl->ikl", self.invDF(X, tind), x - self.F(X, tind))
+            X = np.clip(X + dX, 0.0, 1.0)
+            if (np.linalg.norm(dX, 1, (0, 2)) < newton_tol).all():
+                return X
+        raise RuntimeError(f"inverse isoparametric map: Newton did not reach {newton_tol:g}")
+
+
+class _FastInverse:
+    """Mixin: the mesh's mapping is :class:`_IsoparametricMapping`."""
+
+    def _mapping(self):
+        if not hasattr(self, "_cached_mapping"):
+            self._cached_mapping = _IsoparametricMapping(self, self.elem(), self.bndelem)
+        return self._cached_mapping
+
+
 @dataclass(repr=False)
-class MeshTri3(Mesh2D2, MeshTri1):
+class MeshTri3(_FastInverse, Mesh2D2, MeshTri1):
     """Cubic triangle mesh (isoparametric P3 geometry); ``doflocs`` in scikit-fem's
     ElementTriP3 DOF order (vertices, two nodes per facet, one per triangle)."""
 
@@ -91,7 +132,7 @@ class MeshTri3(Mesh2D2, MeshTri1):
 
 
 @dataclass(repr=False)
-class MeshTri4(Mesh2D2, MeshTri1):
+class MeshTri4(_FastInverse, Mesh2D2, MeshTri1):
     """Quartic triangle mesh (isoparametric P4 geometry), ElementTriP4 DOF order."""
 
     elem: type = ElementTriP4

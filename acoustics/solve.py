@@ -157,12 +157,13 @@ def min_ppw(order: int) -> float:
 #: field ``err <= C ppw^-rate`` per element degree, ``C`` the largest ``err ppw^rate`` of the
 #: measured table (docs/acoustics_order.md: P1 ppw 20-28, P2 10-20, P3 5-16, P4 4-10; P4 with
 #: the rate 4.5 it shows there), and the wall time per DOF of one solve (mesh to solution,
-#: P1 dominated by gmsh) that ranks the degrees.
+#: benchmarks/results/acoustics-order.md at load 2-4; P1 and P2 pay more per DOF for gmsh's
+#: vertices) that ranks the degrees.
 ERROR_MODEL: dict[int, dict[str, float]] = {
-    1: dict(C=6.5, rate=2.0, s_per_dof=1.9e-4),
-    2: dict(C=1.35, rate=3.0, s_per_dof=4.5e-5),
-    3: dict(C=0.70, rate=4.0, s_per_dof=4.5e-5),
-    4: dict(C=0.21, rate=4.5, s_per_dof=4.5e-5),
+    1: dict(C=6.5, rate=2.0, s_per_dof=1.1e-4),
+    2: dict(C=1.35, rate=3.0, s_per_dof=5.0e-5),
+    3: dict(C=0.70, rate=4.0, s_per_dof=2.0e-5),
+    4: dict(C=0.21, rate=4.5, s_per_dof=2.3e-5),
 }
 #: Smallest error the model is asked for: the PML's own reflection (R = 1e-6) leaves about
 #: 1.4e-6 whatever the mesh (measured: R = 1e-3 gives 1.4e-3).
