@@ -160,7 +160,7 @@ def _best(fn, n):
     return best, out
 
 
-def sweep_table(smoke=False):
+def sweep_table(smoke=False, order=2, ppw=10.0, h_plate=0.025, angles=(1, 2, 3, 4, 7)):
     """The 21-frequency sweep of the impedance cloak against one full single-frequency solve.
 
     "one solve": mesh (for 400 Hz, the sweep's mesh), assembly, observation
@@ -183,7 +183,7 @@ def sweep_table(smoke=False):
     ks = wavenumber(fs)
     design = derive_design()
     scene = cloak_scene(design, SceneLayout(), "impedance")
-    o = SolverOptions(ppw=10, h_plate=0.025)
+    o = SolverOptions(ppw=ppw, h_plate=h_plate, order=order)
     k0 = wavenumber(300.0)
 
     def setup():
@@ -207,7 +207,7 @@ def sweep_table(smoke=False):
     beam45 = [WithImage(GaussianBeam(np.pi / 4, 1.5))]
     t_one, _ = _best(lambda: one_solve(beam45), n_rep)
     print(f"\n## Frequency sweep, impedance cloak, {nf} frequencies 200..400 Hz (mesh for 400 Hz, "
-          f"{system.ndof} DOF)")
+          f"P{order}, ppw {ppw:g}, h_plate {h_plate:g} m, {system.ndof} DOF)")
     print(f"set-up (mesh + assembly + observation matrix) {t_setup:.2f} s; one full 300 Hz "
           f"solve, 45 deg, same mesh: {t_one:.2f} s (best of {n_rep})")
     print("\n| angles | method | workers | one solve, same angles [s] | sweep [s] | sweep / one "
@@ -216,7 +216,7 @@ def sweep_table(smoke=False):
           "max rel. field diff. | peak memory of the sweep [MB] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     per_freq = {}
-    for n_ang in ((1, 7) if smoke else (1, 2, 3, 4, 7)):
+    for n_ang in ((1, 7) if smoke else angles):
         angles = np.deg2rad(np.linspace(30, 60, n_ang)) if n_ang > 1 else [np.pi / 4]
         bgs = [WithImage(GaussianBeam(a, 1.5)) for a in angles]
         t_one_n = t_one if n_ang == 1 else _best(lambda b=bgs: one_solve(b), n_rep)[0]
@@ -288,6 +288,11 @@ def main() -> None:
     ap.add_argument("--smoke", action="store_true", help="seconds-long subset")
     ap.add_argument("--only", choices=("cylinder", "solver", "scenes", "sweep", "kwave"),
                     help="run one table (the k-Wave one needs the 'kwave' extra)")
+    ap.add_argument("--order", type=int, default=2, help="element degree of the sweep table")
+    ap.add_argument("--ppw", type=float, default=10.0, help="ppw of the sweep table")
+    ap.add_argument("--h-plate", type=float, default=0.025, help="h_plate of the sweep table [m]")
+    ap.add_argument("--angles", type=int, nargs="+", default=[1, 2, 3, 4, 7],
+                    help="numbers of incidence angles in the sweep table")
     args = ap.parse_args()
     ppws = [8, 10] if args.smoke else [5, 8, 10, 14, 20, 28]
     if args.only in (None, "cylinder"):
@@ -297,7 +302,7 @@ def main() -> None:
     if args.only in (None, "scenes"):
         scene_table(args.smoke)
     if args.only in (None, "sweep"):
-        sweep_table(args.smoke)
+        sweep_table(args.smoke, args.order, args.ppw, args.h_plate, tuple(args.angles))
     if args.only in (None, "kwave"):
         kwave_table(args.smoke)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -308,6 +313,8 @@ if __name__ == "__main__":
     from _record import record
 
     _part = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv else None
+    if _part == "sweep" and "--order" in sys.argv:  # a sweep at another order: its own file
+        _part += "-p" + sys.argv[sys.argv.index("--order") + 1]
     with record("acoustics" + (f"-{_part}" if _part else ""),
                 "Acoustics (`benchmarks/bench_acoustics.py`)"
                 + (f", table {_part}" if _part else ""),

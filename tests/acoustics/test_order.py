@@ -130,7 +130,8 @@ def test_transfer_impedance_screen_at_high_order(order, ell):
 
 
 @pytest.mark.slow
-def test_ideal_medium_cancels_the_scattering_at_p3():
+@pytest.mark.parametrize("order,ppw", [(3, 5.0), (4, 4.0)])
+def test_ideal_medium_cancels_the_scattering_at_high_order(order, ppw):
     from acoustics.cloak import SceneLayout, cloak_scene, derive_design, object_scene
     from acoustics.metrics import cloak_metric, observation_points
 
@@ -138,7 +139,7 @@ def test_ideal_medium_cancels_the_scattering_at_p3():
     k = wavenumber(F)
     out = []
     for scene in (object_scene(design, lay), cloak_scene(design, lay, "ideal")):
-        o = SolverOptions(ppw=5.0, order=3, h_plate=0.025)
+        o = SolverOptions(ppw=ppw, order=order, h_plate=0.025)
         system = HelmholtzSystem(mesh_for(scene, F, o), o, k)
         sol = system.solve(k)
         x, y = observation_points(scene.observation, 0.05)
