@@ -102,17 +102,34 @@ def imported_pipelines() -> tuple[str, ...]:
 
 
 _REGISTERED: dict[str, Any] | None = None  # the entry points, loaded once per process
+_LOADED: dict[str, Any] = {}  # entry points loaded one by one (get_pipeline)
+
+
+def _load_entry(ep) -> Any:
+    """The class behind one entry point, or the exception that loading it raised."""
+    if ep.name not in _LOADED:
+        try:
+            _LOADED[ep.name] = ep.load()
+        except Exception as exc:  # report, never crash `list` because one package is broken
+            _LOADED[ep.name] = exc
+    return _LOADED[ep.name]
 
 
 def _load_registered() -> None:
     global _REGISTERED
-    found: dict[str, Any] = {}
-    for ep in entry_points(group=GROUP):
-        try:
-            found[ep.name] = ep.load()
-        except Exception as exc:  # report, never crash `list` because one package is broken
-            found[ep.name] = exc
-    _REGISTERED = found
+    _REGISTERED = {ep.name: _load_entry(ep) for ep in entry_points(group=GROUP)}
+
+
+def _lookup(name: str) -> dict[str, Any]:
+    """``{name: class}`` for one pipeline, importing only its module (a run of one case
+    then does not import every area: acoustics, mechanics, thermal); otherwise every
+    pipeline, for the error message's suggestions."""
+    if name in _IMPORTED:
+        return pipelines()
+    eps = [ep for ep in entry_points(group=GROUP) if ep.name == name]
+    if len(eps) == 1:
+        return {name: _load_entry(eps[0])}
+    return pipelines()
 
 
 def pipelines() -> dict[str, Any]:
@@ -139,7 +156,7 @@ def get_pipeline(name: str) -> Any:
         raise CaseError(f"[case] pipeline = {name!r} is not a registered pipeline name: a case "
                         f"file names only pipelines of the entry-point group '{GROUP}'; "
                         "an unregistered one is run with --import-pipeline module:Class")
-    found = pipelines()
+    found = _lookup(name)
     if name not in found:
         close = difflib.get_close_matches(name, found, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else f"; known: {', '.join(sorted(found))}"
