@@ -3,7 +3,7 @@ transfer-matrix transmission of a perforated screen, the ideal transformation me
 
 Orders are slopes of log(error) against log(ppw) on gmsh meshes that are not nested
 refinements of each other, so a slope scatters by a few tenths around the asymptotic
-p + 1 (the tables in docs/acoustics_order.md: 3.6-4.6 for P3, 4.2-5.0 for P4 between
+p + 1 (the tables in docs/acoustics_order.md: 3.6-4.6 for P3, 4.0-5.0 for P4 between
 neighbouring sizes); the tolerance is p + 1 +- 0.5.  P4 is measured with a thicker,
 less reflecting PML (R = 1e-10, one wavelength): at the default R = 1e-6 the layer's
 own reflection leaves about 1.4e-6, which flattens the P4 curve below 1e-5.
