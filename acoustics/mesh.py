@@ -82,8 +82,37 @@ class _IsoparametricMapping(MappingIsoparametric):
     inverse (its Newton iteration starts at (0.5, 0.5): ~16 steps instead of 2-3 for
     the facet points of every FacetBasis and the probes)."""
 
+    def G(self, X, find=None):
+        x = super().G(X, find=find)
+        self._last_facets = (x.copy(), X, find)  # FacetBasis inverts these points next
+        return x
+
+    def _facet_reference(self, x, tind):
+        """Reference coordinates of the points :meth:`G` just mapped, if ``x`` are they and
+        ``tind`` their facets' elements: the element map restricted to a local edge is the
+        facet map (the same Lagrange nodes in the same order: triangles sorted), so the
+        point at facet parameter ``s`` is ``ref_a + s (ref_b - ref_a)``, no Newton needed."""
+        last = getattr(self, "_last_facets", None)
+        if (last is None or last[2] is None or tind is None or last[0].shape != x.shape
+                or not np.array_equal(last[0], x)):
+            return None
+        _, X, find = last
+        mesh = self.mesh
+        if not np.array_equal(mesh.f2t[0, find], tind) and not np.array_equal(
+                mesh.f2t[1, find], tind):
+            return None
+        tv = mesh.t[:, tind]
+        ia = np.argmax(tv == mesh.facets[0, find], axis=0)
+        ib = np.argmax(tv == mesh.facets[1, find], axis=0)
+        ref = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).T  # (2, 3)
+        a, b = ref[:, ia][:, :, None], ref[:, ib][:, :, None]
+        return a + np.asarray(X)[0][None, None, :] * (b - a)
+
     def invF(self, x, tind=None, newton_max_iters=50, newton_tol=1e-12):
-        last = getattr(self, "_last_inverse", None)  # FacetBasis asks twice for the same
+        Y = self._facet_reference(x, tind)
+        if Y is not None:
+            return Y
+        last = getattr(self, "_last_inverse", None)  # probes may ask twice for the same
         if (last is not None and last[0].shape == x.shape and np.array_equal(last[0], x)
                 and np.array_equal(last[1], tind)):
             return last[2].copy()
