@@ -155,15 +155,6 @@ def _extended_matvec(matrix: Callable[[], sp.spmatrix]
     return matvec
 
 
-def _upper_matrix(asm: SparseAssembler, data: Array) -> sp.spmatrix:
-    """The full symmetric matrix from its upper-triangle ``data`` (rows sorted, so the data
-    is the upper triangle's CSR), as U + U^T - diag(U) in extended precision."""
-    n = asm.n_free
-    indptr = np.searchsorted(asm.rows, np.arange(n + 1))
-    U = sp.csr_matrix((data.astype(np.longdouble), asm.cols, indptr), shape=(n, n))
-    return (U + U.T - sp.diags(U.diagonal())).tocsr()
-
-
 # ---------------------------------------------------------------- optional sparse routes
 _OPTIONAL: dict[str, bool] = {}
 
@@ -448,7 +439,7 @@ def factorize_data(asm: SparseAssembler, data: Array, what: str = "tangent stiff
     if method == "auto":
         method = lay.auto()
     fac = _factorize_auto(lay, asm, data, what, rcond, method, reuse_buffer)
-    fac.matvec = _extended_matvec(lambda: _upper_matrix(asm, data))  # for solve(refine=k)
+    fac.matvec = _extended_matvec(lambda: asm.csc(data))  # for solve(refine=k)
     return fac
 
 
