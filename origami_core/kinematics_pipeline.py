@@ -155,7 +155,7 @@ class Kinematics(Pipeline):
         theta = np.linspace(0, np.pi / 2, p.n_theta)
         eta_p = np.asarray(p.eta_paths)
         beta = sway_angle(cell, link_grid(eta_p[:, None]), theta[None, :])
-        beta_case = sway_angle(cell, link_grid(np.array([[p.eta]])), theta[None, :])[0]
+        beta_case = sway_angle(cell, link, theta)
         lock_p = locking_angle_grid(cell, eta_p, p.d)
 
         ctx.stage("classification and packing maps")
