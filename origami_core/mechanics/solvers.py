@@ -308,17 +308,17 @@ class _MGDCM:
         self.pred_chord_wait = max(self.pred_chord_wait - 1, 0)
         return fac0, sol[:, 0], sol[:, 1]
 
-    def load_step(self, uP: Array, cut: int) -> float:
+    def load_step(self, uP: Array, cut: int, sign_test: bool = True) -> float:
         """The load increment dlam of the first iteration (Yang & Shieh's GSP step).
 
         dlam = +- lam0 sqrt(|GSP|) / 2^cut, GSP = (u_P^1 . u_P^1) / (u_P^{k-1} . u_P^k);
-        the sign flips where GSP < 0 (past a limit point).
+        the sign flips where GSP < 0 (past a limit point) unless ``sign_test`` is False.
         """
         if self.uP11 is None:
             gsp = 1.0
         else:
             gsp = float(self.uP11 @ self.uP11) / float(self.uP_prev @ uP)
-            if gsp < 0 and cut == 0:
+            if gsp < 0 and cut == 0 and sign_test:
                 self.sign = -self.sign
         return self.sign * self.lam0 * self.step_scale * np.sqrt(abs(gsp)) / 2.0**cut
 
@@ -459,8 +459,7 @@ class _MGDCM:
                 # another branch)
                 self.sign = -self.sign
                 for cut in range(self.max_cuts + 1):
-                    dlam = self.sign * self.lam0 * self.step_scale * np.sqrt(abs(
-                        float(self.uP11 @ self.uP11) / float(self.uP_prev @ uP0))) / 2.0**cut
+                    dlam = self.load_step(uP0, cut, sign_test=False)
                     ok, xk, lam_k, uP1, res, it = self.corrector(P, fac0, uP0, uR0, dlam)
                     if ok:
                         self.stats["flips"] += 1
