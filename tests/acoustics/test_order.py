@@ -17,7 +17,6 @@ import pytest
 from acoustics import scenes as sc
 from acoustics.analytic import rigid_cylinder_scattered
 from acoustics.constants import wavelength, wavenumber
-from acoustics.fields import PlaneWave
 from acoustics.mesh import MeshTri3, MeshTri4
 from acoustics.metrics import l2_error
 from acoustics.sampling import probe_matrix
@@ -29,6 +28,7 @@ from acoustics.solve import (
     mesh_for,
     options_for_accuracy,
 )
+from tests.duct import duct_scene, series_error
 
 F = 300.0
 A = 0.5  # k a = 2.75
@@ -112,21 +112,13 @@ def test_transfer_impedance_screen_at_high_order(order, ell):
     k = wavenumber(F)
     lam = wavelength(F)
     o = SolverOptions(ppw=5.0, order=order, pml_wavelengths=1.0, h_plate=lam / 5)
-    pml = o.pml_wavelengths * lam
-    H = 0.6
-    plate = sc.Plate(((0.0, -H - pml), (0.0, H + pml)), ell, name="screen")
-    scene = sc.Scene("screen", (-1.5, 1.5, -H, H), incident=PlaneWave(0.0), plates=(plate,))
+    scene, _ = duct_scene(F, o.pml_wavelengths, ell)
     system = HelmholtzSystem(mesh_for(scene, F, o), o, k)
     J = system.J
     assert abs(J - J.T).max() < 1e-12 * abs(J).max()
     sol = system.solve(k)
     T = 1.0 / (1.0 - 0.5j * k * ell)
-    R = 1.0 - T
-
-    def exact(x, y):
-        return np.where(x < 0, R * np.exp(-1j * k * x), (T - 1.0) * np.exp(1j * k * x))
-
-    assert l2_error(system, sol.u[:, 0], exact) < 2e-3  # P2 ppw 16 gives 2e-4
+    assert series_error(system, sol.u[:, 0], k, T) < 2e-3  # P2 ppw 16 gives 2e-4
 
 
 @pytest.mark.slow

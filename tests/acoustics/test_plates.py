@@ -19,11 +19,11 @@ from acoustics import plates as pl
 from acoustics import scenes as sc
 from acoustics.constants import C0, RHO0, wavelength, wavenumber
 from acoustics.evaluate import solve_band, solve_point
-from acoustics.fields import GaussianBeam, PlaneWave, WithImage
+from acoustics.fields import GaussianBeam, WithImage
 from acoustics.mesh import MeshSizes, build_mesh
-from acoustics.metrics import l2_error
 from acoustics.solve import HelmholtzSystem, SolverOptions, mesh_for
 from acoustics.sweep import METHODS, MatrixFamily
+from tests.duct import duct_scene, series_error
 
 F = 300.0
 
@@ -94,10 +94,7 @@ def _duct(dynamics, ppw=16.0):
     """A hole-free moving plate across a duct (through the PML), normal incidence."""
     lam = wavelength(F)
     o = SolverOptions(ppw=ppw, pml_wavelengths=1.0)
-    pml = o.pml_wavelengths * lam
-    H = 0.6
-    plate = sc.Plate(((0.0, -H - pml), (0.0, H + pml)), None, name="panel", dynamics=dynamics)
-    scene = sc.Scene("panel", (-1.5, 1.5, -H, H), incident=PlaneWave(0.0), plates=(plate,))
+    scene, pml = duct_scene(F, o.pml_wavelengths, None, dynamics, name="panel")
     sm = build_mesh(scene, MeshSizes(lam / o.ppw, h_plate=lam / o.ppw), pml)
     return HelmholtzSystem(sm, o, wavenumber(F))
 
@@ -114,14 +111,9 @@ def test_duct_transmission_mass_law(m_s, f_r):
     k = wavenumber(F)
     w = 2 * math.pi * F
     T = 1.0 / (1.0 - 1j * w * m_s * (1 - (f_r / F) ** 2) / (2 * RHO0 * C0))
-    R = 1.0 - T
     assert 0.15 < abs(T) < 0.9  # the plate matters
-
-    def exact(x, y):
-        return np.where(x < 0, R * np.exp(-1j * k * x), (T - 1.0) * np.exp(1j * k * x))
-
     sol = system.solve(k)
-    assert l2_error(system, sol.u[:, 0], exact) < 2e-3
+    assert series_error(system, sol.u[:, 0], k, T) < 2e-3
 
 
 def test_small_resonance_equals_limp_and_family_is_exact():

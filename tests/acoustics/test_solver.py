@@ -22,6 +22,7 @@ from acoustics.solve import (
     mesh_for,
     solve_frequency,
 )
+from tests.duct import duct_scene, series_error
 
 F = 300.0
 A = 0.5  # cylinder radius [m]: k a = 2.75
@@ -121,10 +122,7 @@ def test_transfer_impedance_screen_transmission(ell):
     k = wavenumber(F)
     lam = wavelength(F)
     o = SolverOptions(ppw=16, pml_wavelengths=1.0)
-    pml = o.pml_wavelengths * lam
-    H = 0.6
-    plate = sc.Plate(((0.0, -H - pml), (0.0, H + pml)), ell, name="screen")
-    scene = sc.Scene("screen", (-1.5, 1.5, -H, H), incident=PlaneWave(0.0), plates=(plate,))
+    scene, pml = duct_scene(F, o.pml_wavelengths, ell)
     sm = build_mesh(scene, MeshSizes(lam / o.ppw, h_plate=lam / o.ppw), pml)
     assert len(sm.plate_pairs) == 1
     system = HelmholtzSystem(sm, o, k)
@@ -132,13 +130,7 @@ def test_transfer_impedance_screen_transmission(ell):
     J = system.J
     assert abs(J - J.T).max() < 1e-12 * abs(J).max()
     sol = system.solve(k)
-    T = 1.0 / (1.0 - 0.5j * k * ell)
-    R = 1.0 - T
-
-    def exact(x, y):
-        return np.where(x < 0, R * np.exp(-1j * k * x), (T - 1.0) * np.exp(1j * k * x))
-
-    err = l2_error(system, sol.u[:, 0], exact)
+    err = series_error(system, sol.u[:, 0], k, 1.0 / (1.0 - 0.5j * k * ell))
     assert err < 2e-3  # relative to the scattered field (|R| = 0.14 .. 0.74)
 
 
