@@ -125,7 +125,7 @@ def _lookup(name: str) -> dict[str, Any]:
     then does not import every area: acoustics, mechanics, thermal); otherwise every
     pipeline, for the error message's suggestions."""
     if name in _IMPORTED:
-        return pipelines()
+        return {name: _imported_class(_IMPORTED[name])}
     eps = [ep for ep in entry_points(group=GROUP) if ep.name == name]
     if len(eps) == 1:
         return {name: _load_entry(eps[0])}
@@ -141,9 +141,14 @@ def pipelines() -> dict[str, Any]:
         _load_registered()
     found = dict(_REGISTERED or {})
     for name, spec in _IMPORTED.items():
-        mod, _, attr = spec.partition(":")
-        found[name] = getattr(importlib.import_module(mod), attr)
+        found[name] = _imported_class(spec)
     return found
+
+
+def _imported_class(spec: str) -> Any:
+    """The class behind an ``import_pipeline`` spec (its module is imported already)."""
+    mod, _, attr = spec.partition(":")
+    return getattr(importlib.import_module(mod), attr)
 
 
 def get_pipeline(name: str) -> Any:
