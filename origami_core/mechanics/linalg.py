@@ -462,13 +462,10 @@ def _factorize_auto(lay: _Layouts, asm: SparseAssembler, data: Array, what: str,
         if fb.method != "banded-cholesky":  # not positive definite: it was SuperLU anyway
             lay.choice = "superlu"
             return fb
+        # (PARDISO: its once-per-pattern analysis was done by fp above, not timed here)
         fs = _factorize(lay, asm, data, what, rcond, route, reuse_buffer)
         t2 = time.perf_counter()
         tb, ts = t1 - t0, t2 - t1
-        if route == "pardiso":  # its first call includes the once-per-pattern analysis
-            fs = _factorize(lay, asm, data, what, rcond, route, reuse_buffer)
-            ts = time.perf_counter() - t2
-            t2 = time.perf_counter()
         if ts < tb < 2.0 * ts:  # close: time banded again on its now allocated buffer
             fb = _factorize(lay, asm, data, what, rcond, "banded", reuse_buffer)
             tb = min(tb, time.perf_counter() - t2)
