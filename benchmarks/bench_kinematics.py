@@ -54,6 +54,17 @@ def beta_scalar(a, b, gamma, eta, theta):
     return beta + math.pi if beta < 0 else beta
 
 
+def timed(fn, n: int = 5, warmup: bool = True):
+    """(best-of-``n`` wall time [s] by ``_record.best``, the output of the last call):
+    the timed calls give the result, no extra call to get it."""
+    last = {}
+
+    def call():
+        last["out"] = fn()
+
+    return best(call, n=n, warmup=warmup), last["out"]
+
+
 def _load() -> str:
     return ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
@@ -72,7 +83,7 @@ def main(smoke: bool) -> None:
         return sway_angle(cell, link_grid(eta[:, None, None], d[None, None, :]),
                           theta[None, :, None] + 0 * d[None, None, :])
 
-    t_vec, bv = best(vec), vec()
+    t_vec, bv = timed(vec)
     t0 = time.perf_counter()
     bs = np.array([[[beta_scalar(cell.a, cell.b, cell.gamma, e, t) for _ in d] for t in theta]
                    for e in eta])
@@ -89,7 +100,7 @@ def main(smoke: bool) -> None:
         def lock_map(nt=nt):
             return locking_angle_grid(cell, eta[:, None], d[None, :], n_theta=nt)
 
-        t, lk = best(lock_map, n=2, warmup=False), lock_map()
+        t, lk = timed(lock_map, n=2, warmup=False)
         e = float(np.abs(lk - ref).max())
         mis = int(((lk < np.pi / 2) != (ref < np.pi / 2)).sum())
         lines.append(f"| classification map {n_eta} x {n_d}, n_theta = {nt} | vectorised + "
@@ -100,7 +111,7 @@ def main(smoke: bool) -> None:
     def pack_map():
         return packing_ratio_grid(cell, eta[:, None], d[None, :])
 
-    t, (_, ok) = best(pack_map, n=2, warmup=False), pack_map()
+    t, (_, ok) = timed(pack_map, n=2, warmup=False)
     lines.append(f"| packing-ratio map {n_eta} x {n_d} (4 x 3 x 2 block) | closed-form cuboid | "
                  f"{t:.3f} s | {int(ok.sum())} reachable designs | exact cuboid (tests: = "
                  "vertex bounding box to 1e-12) |")
@@ -120,8 +131,9 @@ def main(smoke: bool) -> None:
                                                       eta, r * cell.a) >= np.pi / 2
                                    for g in gam], axis=-1) for r in ratios])
 
-    t_grid, t_loop = best(design_grid, n=2, warmup=False), best(design_loop, n=1, warmup=False)
-    mis = int((design_grid() != design_loop()).sum())
+    (t_grid, ff_grid), (t_loop, ff_loop) = (timed(design_grid, n=2, warmup=False),
+                                            timed(design_loop, n=1, warmup=False))
+    mis = int((ff_grid != ff_loop).sum())
     lines.append(f"| design space {ratios.size} d x {n_eta} eta x {gam.size} gamma "
                  f"({ratios.size * n_eta * gam.size} designs) | one call (cell_grid) | "
                  f"{t_grid:.3f} s | one call per (d, gamma) {t_loop:.3f} s, ratio "
