@@ -360,7 +360,7 @@ def test_categorical_coordinate_has_a_long_name():
     assert ds["model"].attrs["long_name"] == "model" and "units" not in ds["model"].attrs
 
 
-def test_sweep_plot_picks_varying_outputs_with_units(tmp_path):
+def test_sweep_plot_picks_varying_outputs_with_units(tmp_path, monkeypatch):
     """The generic plot draws the outputs that vary (not echoed inputs or constants), one
     column per value of a third swept key, labels with units."""
     from origami_core.sweeps import _sweep_figures, _sweep_outputs
@@ -384,11 +384,8 @@ def test_sweep_plot_picks_varying_outputs_with_units(tmp_path):
         figs.append(real(*a, **k))
         return figs[-1]
 
-    plt.subplots, saved = spy, plt.subplots
-    try:
-        _sweep_figures(ds, list(g), tmp_path)
-    finally:
-        plt.subplots = saved
+    monkeypatch.setattr(plt, "subplots", spy)
+    _sweep_figures(ds, list(g), tmp_path)
     fig, axes = figs[0]
     assert axes.shape == (1, 3)  # one output, three slices of w
     assert [ax.get_title() for ax in axes[0]] == ["w = 10 m", "w = 20 m", "w = 30 m"]
