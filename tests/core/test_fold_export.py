@@ -60,10 +60,7 @@ def test_hinge_vertices_follow_the_links_in_every_frame():
 @pytest.mark.slow  # 13 cases, up to 7 s each (the export itself runs in test_pipeline_contract)
 @pytest.mark.parametrize("case", CASES, ids=[c.stem for c in CASES])
 def test_every_case_exports_a_valid_shared_vertex_fold(case):
-    c = load_case(case)
-    pipe = get_pipeline(c.pipeline)
-    stack = pipe.stack(parse_params(pipe.Params, c.params))
-    doc = fold_document(stack, np.deg2rad(25), frames=2)
+    doc = fold_document(_stack(case.stem), np.deg2rad(25), frames=2)
     assert check_fold(doc) == []
 
 
