@@ -33,7 +33,16 @@ from .cloak import (
 )
 from .constants import C0, TIME_CONVENTION, wavenumber
 from .design import equivalent_slit_width, slit_inertance
-from .evaluate import Detector, band_summary, detector_scores, solve_band, solve_point
+from .evaluate import (
+    Detector,
+    ObjectCache,
+    band_ratio,
+    band_summary,
+    detector_scores,
+    point_ratio,
+    solve_band,
+    solve_point,
+)
 from .metrics import SECTORS, circle_points, pattern_radius
 from .params import CloakParams
 from .plates import PLATE_MATERIALS, PLATE_MOTIONS
@@ -234,10 +243,9 @@ class Cloak(Pipeline):
                                                / summary["s_cloak_impedance"])
         t_band = time.perf_counter()
         freqs, angles = p.band(ctx.quick)
-        s_obj_band = solve_band(object_scene(design, lay), freqs, angles, opts, p.obs_step,
-                                p.waist)[0]
-        bands = {"physical": solve_band(cloak_scene(design, lay, p.default_model), freqs,
-                                        angles, opts, p.obs_step, p.waist)[0] / s_obj_band}
+        band_objects = ObjectCache()  # the chevron cloak covers the same triangle
+        bands = {"physical": band_ratio(design, lay, p.default_model, freqs, angles, opts,
+                                        p.obs_step, band_objects)["ratio"]}
         b = band_summary(bands["physical"])
         summary.update(band_mean_ratio=b["mean"], band_worst_ratio=b["worst"],
                        band_best_ratio=b["best"], band_frequencies_hz=freqs.tolist(),
@@ -258,8 +266,8 @@ class Cloak(Pipeline):
                             f"n_plates_{arr}": len(plate_polylines(d_arr)[0]),
                             f"n_links_{arr}": len(d_arr.stack.sites)})
             if not ctx.quick:  # the quick run keeps to the cloaks of the keys
-                bands[arr] = solve_band(scene, freqs, angles, opts, p.obs_step,
-                                        p.waist)[0] / s_obj_band
+                bands[arr] = band_ratio(d_arr, lay, p.default_model, freqs, angles, opts,
+                                        p.obs_step, band_objects)["ratio"]
                 b = band_summary(bands[arr])
                 summary.update({f"band_mean_ratio_{arr}": b["mean"],
                                 f"band_worst_ratio_{arr}": b["worst"]})
@@ -350,9 +358,8 @@ class Cloak(Pipeline):
                              d2.info["impedance_ratio"]))
                 continue
             dt = derive_design(p.spec(**READING_2D, t=t))
-            so = solve_point(object_scene(dt, lay), f, opts, p.obs_step)["s"]
-            sc_t = solve_point(cloak_scene(dt, lay, "impedance"), f, opts, p.obs_step)["s"]
-            line.append((t, sc_t / so, dt.cmap.H1, dt.info["c"], dt.info["impedance_ratio"]))
+            r = point_ratio(dt, lay, "impedance", f, opts, p.obs_step)["ratio"]
+            line.append((t, r, dt.cmap.H1, dt.info["c"], dt.info["impedance_ratio"]))
         out.update(reading2d_thickness_m=[r[0] for r in line],
                    reading2d_ratio_vs_thickness=[r[1] for r in line],
                    reading2d_H1_vs_thickness_m=[r[2] for r in line],
