@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import datetime
 import io
+import os
 import shlex
 import sys
 import time
@@ -19,6 +20,16 @@ from pathlib import Path
 from origami_core.bench import machine_description
 
 RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def load_average(minutes: int = 1) -> str:
+    """The machine's load average over the last 1 (``minutes=1``) or 1, 5 and 15 minutes
+    (``minutes=15``), printed beside a timing; ``"n/a"`` where the OS has none."""
+    try:
+        loads = os.getloadavg()
+    except OSError:
+        return "n/a"
+    return ", ".join(f"{x:.2f}" for x in (loads[:1] if minutes == 1 else loads))
 
 
 class _Tee(io.TextIOBase):

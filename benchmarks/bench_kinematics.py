@@ -17,13 +17,12 @@ Usage: python benchmarks/bench_kinematics.py [--smoke]
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-from _record import best, record  # benchmarks/ is the script folder
+from _record import best, load_average, record  # benchmarks/ is the script folder
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from origami_core import MiuraCell, sway_angle  # noqa: E402
@@ -65,13 +64,9 @@ def timed(fn, n: int = 5, warmup: bool = True):
     return best(call, n=n, warmup=warmup), last["out"]
 
 
-def _load() -> str:
-    return ", ".join(f"{x:.2f}" for x in os.getloadavg())
-
-
 def main(smoke: bool) -> None:
     n_eta, n_th, n_d = (37, 18, 10) if smoke else (181, 90, 50)
-    print(f"load average (1, 5, 15 min) at the start: {_load()}")
+    print(f"load average (1, 5, 15 min) at the start: {load_average(15)}")
     cell = MiuraCell(0.04, 0.04, np.deg2rad(60))
     eta = np.linspace(0, np.pi, n_eta)
     theta = np.linspace(0, np.pi / 2, n_th)
@@ -141,7 +136,7 @@ def main(smoke: bool) -> None:
 
     print("| what | method | time | reference | error |", "|---|---|---|---|---|", *lines,
           sep="\n")
-    print(f"load average (1, 5, 15 min) at the end: {_load()}")
+    print(f"load average (1, 5, 15 min) at the end: {load_average(15)}")
 
 
 if __name__ == "__main__":

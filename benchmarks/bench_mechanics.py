@@ -43,7 +43,7 @@ import time
 
 import numpy as np
 import scipy.sparse.linalg as spla
-from _record import best  # benchmarks/ is the script folder
+from _record import best, load_average  # benchmarks/ is the script folder
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from origami_core import Link, MiuraCell
@@ -248,7 +248,7 @@ def layers(n_layers: tuple[int, ...], step_deg: float) -> None:
             dof = locked_mesh(search.cell, Link(1.0, p.d, p.w, p.t), p.theta, n_layers=n,
                               **over, **extra).counts["dof"]
             print(f"   {reading:12s} sheets {label:34s} {dof:4d} DOF: eta* {np.rad2deg(e):6.2f} "
-                  f"deg, K* {k:9.4g} N/m ({time.perf_counter() - t0:.1f} s, load {_load()})",
+                  f"deg, K* {k:9.4g} N/m ({time.perf_counter() - t0:.1f} s, load {load_average()})",
                   flush=True)
             if fit and np.isfinite(k):
                 gaps.append(n - 1)
@@ -257,13 +257,6 @@ def layers(n_layers: tuple[int, ...], step_deg: float) -> None:
             slope = np.polyfit(np.log(gaps), np.log(ks), 1)[0]
             print(f"   {reading}: K* ~ (sheets - 1)^{slope:.2f} over {gaps[0] + 1}.."
                   f"{gaps[-1] + 1} sheets", flush=True)
-
-
-def _load() -> str:
-    try:
-        return open("/proc/loadavg").read().split()[0]
-    except OSError:
-        return "n/a"
 
 
 def main() -> None:

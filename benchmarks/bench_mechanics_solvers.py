@@ -28,6 +28,7 @@ import time
 
 import numpy as np
 from _record import best as best_time  # benchmarks/ is the script folder
+from _record import load_average
 
 from origami_core import Link, MiuraCell
 from origami_core.mechanics import mesh_sheet, mgdcm
@@ -37,14 +38,6 @@ from origami_core.stack import Stack
 from origami_core.threads import blas_threads
 
 CELL = MiuraCell(0.04, 0.04, np.deg2rad(60))
-
-
-def load() -> str:
-    """The 1-minute load average of the machine."""
-    try:
-        return open("/proc/loadavg").read().split()[0]
-    except OSError:
-        return "n/a"
 
 
 def methods() -> list[str]:
@@ -70,7 +63,7 @@ def tangent_table(n_layers: int, n_cells: int, reps: int) -> None:
     K = asm.csc(data)
     b = np.random.default_rng(0).standard_normal((K.shape[0], 2))
     print(f"{n_layers} layer(s) of {n_cells}x{n_cells} cells: {asm.n_free} free DOF, "
-          f"{K.nnz} nonzeros, load {load()}", flush=True)
+          f"{K.nnz} nonzeros, load {load_average()}", flush=True)
     ref_fac = factorize_data(asm, data, method="superlu")
     ref = ref_fac.solve(b)
     ref1 = ref_fac.solve(b, refine=1)
@@ -100,7 +93,7 @@ def newton_step(n_layers: int, n_cells: int, n_inc: int) -> None:
                                     2 * n_cells, 2 * n_cells), theta0=np.deg2rad(5.0))
     M = s.mesh.model
     print(f"MGDCM path, {n_layers} layer(s) of {n_cells}x{n_cells} cells ({M.n_dof} DOF), "
-          f"{n_inc} increments, load {load()}", flush=True)
+          f"{n_inc} increments, load {load_average()}", flush=True)
     ref = None
     for m in [x for x in methods() if x != "superlu"] + ["auto"]:
         r = mgdcm(M, s.free, s.load, n_steps=n_inc, lam0=0.005, tol=1e-6, on_failure="stop",
@@ -125,7 +118,7 @@ def sheet(n_cells: int, n_steps: int, reps: int) -> None:
     P[load_nodes, 0] = -1.0
     P = P.ravel()
     print(f"N4B5 sheet {n_cells}x{n_cells} cells ({int(free.sum())} free DOF), {n_steps} "
-          f"increments, best of {reps}, load {load()}", flush=True)
+          f"increments, best of {reps}, load {load_average()}", flush=True)
     for meth in [x for x in methods() if x != "superlu"] + ["auto"]:
         runs = [mgdcm(m.model, free, lambda x, dx: P, n_steps=n_steps, lam0=0.005, tol=1e-6,
                       on_failure="stop", method=meth) for _ in range(reps)]
